@@ -1,0 +1,83 @@
+//! The host tools' error type: every variant names the file and says what to do.
+
+use std::path::PathBuf;
+
+/// Errors of the host tools.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A file could not be opened, read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The file is not a WAV file hound can read.
+    #[error("{}: not a readable WAV file ({source}); convert it with `sox IN -b 16 OUT.wav`", path.display())]
+    Wav {
+        /// The file.
+        path: PathBuf,
+        /// What the WAV reader said.
+        source: hound::Error,
+    },
+    /// The WAV file's data chunk ends before the length its header declares.
+    #[error(
+        "{}: truncated WAV: the header declares {declared} samples but the data ends after {read}; \
+         the file was cut short (re-export or re-copy it)",
+        path.display()
+    )]
+    TruncatedWav {
+        /// The file.
+        path: PathBuf,
+        /// Samples the header declares.
+        declared: u64,
+        /// Samples actually present.
+        read: u64,
+    },
+    /// The WAV file has more than one channel.
+    #[error(
+        "{}: {channels} channels; speechface needs mono audio: `sox IN -c 1 OUT.wav` mixes it down",
+        path.display()
+    )]
+    NotMono {
+        /// The file.
+        path: PathBuf,
+        /// Its channel count.
+        channels: u16,
+    },
+    /// The WAV file's sample format is not 8/16/24/32-bit integer or 32-bit float PCM.
+    #[error("{}: unsupported sample format ({bits}-bit {format}); convert it with `sox IN -b 16 OUT.wav`", path.display())]
+    SampleFormat {
+        /// The file.
+        path: PathBuf,
+        /// Bits per sample.
+        bits: u16,
+        /// `integer` or `float`.
+        format: &'static str,
+    },
+    /// A floating-point sample is NaN or infinite.
+    #[error(
+        "{}: sample {index} (at {seconds:.3} s) is {value}; the audio is corrupt: regenerate it",
+        path.display()
+    )]
+    NonFiniteSample {
+        /// The file.
+        path: PathBuf,
+        /// Index of the first bad sample.
+        index: usize,
+        /// Its time.
+        seconds: f64,
+        /// Its value (`NaN`, `inf` or `-inf`).
+        value: f32,
+    },
+    /// The runtime refused the input or the configuration.
+    #[error("{}: {source}", path.display())]
+    Runtime {
+        /// The file being processed.
+        path: PathBuf,
+        /// What the runtime said.
+        source: speechface::Error,
+    },
+}

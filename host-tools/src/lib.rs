@@ -1,0 +1,22 @@
+//! # speechface-host — the desktop side of speechface
+//!
+//! Everything that needs `std`: reading audio, computing training features with the runtime's
+//! own MFSC code, and (in later releases) the corpus, shape model, training, conversion, parity
+//! and animation tools. The command-line front-end is the `speechface` binary.
+//!
+//! ```no_run
+//! use speechface::mfsc::MfscConfig;
+//! use speechface_host::{features, wav};
+//!
+//! let audio = wav::read("tests/data/arctic_a0009.wav".as_ref())?;
+//! let feats = features::compute(&audio, &MfscConfig::grid(audio.sample_rate))?;
+//! println!("{} frames of {} bands", feats.frames(), feats.bands);
+//! # Ok::<(), speechface_host::Error>(())
+//! ```
+#![deny(missing_docs)]
+
+mod error;
+pub mod features;
+pub mod wav;
+
+pub use error::Error;

@@ -1,0 +1,162 @@
+//! The `speechface` binary, run as a user runs it.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use speechface::mfsc::MfscConfig;
+use speechface_host::{features, wav};
+
+fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data")
+        .join(name)
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("speechface-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn speechface(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_speechface"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn features_writes_one_row_per_audio_frame() {
+    let input = fixture("arctic_a0009.wav");
+    let out = tmp("a0009.csv");
+    let run = speechface(&[
+        "features",
+        input.to_str().unwrap(),
+        "--fps",
+        "25",
+        "--ratio",
+        "4",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: Vec<Vec<&str>> = text.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 310, "ceil(49520 / 160) frames");
+    assert!(rows.iter().all(|r| r.len() == 40));
+    assert!(
+        rows.iter()
+            .flatten()
+            .all(|v| v.split('.').nth(1).is_some_and(|d| d.len() >= 6)),
+        "6 decimals"
+    );
+    // Exactly the numbers the library computes.
+    let audio = wav::read(&input).unwrap();
+    let feats = features::compute(&audio, &MfscConfig::grid(16_000)).unwrap();
+    for (j, row) in rows.iter().enumerate() {
+        for (b, v) in row.iter().enumerate() {
+            let v: f32 = v.parse().unwrap();
+            assert_eq!(
+                v.to_bits(),
+                feats.frame(j)[b].to_bits(),
+                "frame {j} band {b}: lossless"
+            );
+        }
+    }
+}
+
+#[test]
+fn features_honours_the_options() {
+    let input = fixture("arctic_a0009.wav");
+    let out = tmp("a0009_savee.csv");
+    let run = speechface(&[
+        "features",
+        input.to_str().unwrap(),
+        "--fps",
+        "60",
+        "--ratio",
+        "2",
+        "--bands",
+        "24",
+        "--window-ms",
+        "20",
+        "--f-lo",
+        "100",
+        "--f-hi",
+        "7000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text.lines().count(), 49_520usize.div_ceil(133));
+    assert!(text.lines().all(|l| l.split(',').count() == 24));
+}
+
+#[test]
+fn an_unsupported_rate_is_refused_naming_it_and_the_supported_ones() {
+    let input = tmp("odd_rate.wav");
+    wav::write_i16(&input, 12_000, &[0; 4000]).unwrap();
+    let run = speechface(&[
+        "features",
+        input.to_str().unwrap(),
+        "--out",
+        tmp("x.csv").to_str().unwrap(),
+    ]);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        err.contains("odd_rate.wav") && err.contains("12000"),
+        "{err}"
+    );
+    assert!(
+        err.contains("16000")
+            && err.contains("22050")
+            && err.contains("44100")
+            && err.contains("48000"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_inputs_fail_with_a_clear_message() {
+    let missing = speechface(&[
+        "features",
+        "/no/such.wav",
+        "--out",
+        tmp("y.csv").to_str().unwrap(),
+    ]);
+    assert!(!missing.status.success());
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("/no/such.wav"));
+
+    let empty = tmp("empty.wav");
+    wav::write_i16(&empty, 16_000, &[]).unwrap();
+    let run = speechface(&[
+        "features",
+        empty.to_str().unwrap(),
+        "--out",
+        tmp("z.csv").to_str().unwrap(),
+    ]);
+    assert!(!run.status.success());
+    assert!(String::from_utf8_lossy(&run.stderr).contains("no audio samples"));
+
+    let long = speechface(&[
+        "features",
+        fixture("arctic_a0009.wav").to_str().unwrap(),
+        "--window-ms",
+        "300",
+        "--out",
+        tmp("w.csv").to_str().unwrap(),
+    ]);
+    assert!(!long.status.success());
+    let err = String::from_utf8_lossy(&long.stderr);
+    assert!(err.contains("4800") && err.contains("4096"), "{err}");
+}

@@ -1,0 +1,62 @@
+//! # speechface — speech-driven lower-face animation for microcontrollers
+//!
+//! `speechface` is the device side of the project: `#![no_std]`, no heap, no panics on any
+//! input. This release holds the audio front-end, [`mfsc`]: log mel-frequency spectral
+//! coefficients (MFSC, "log mel filterbank energies") computed exactly as defined in
+//! [`mfsc`]'s documentation, streaming, bit for bit the same whatever the chunking of the input.
+//! The same code computes the training features on the host (crate `speechface-host`) and the
+//! inference features on the device, so the network sees on the device what it saw in training.
+//!
+//! ```
+//! use speechface::mfsc::{Mfsc, MfscConfig};
+//!
+//! // GRID-like setting: 16 kHz audio, 25 video frames per second, 4 audio frames per video frame
+//! // (a 160-sample hop), 25 ms Hamming windows zero-padded to a 512-point FFT, 40 HTK mel bands.
+//! let config = MfscConfig::grid(16_000);
+//! let mut mfsc = Mfsc::<512>::new(&config)?;
+//! assert_eq!(mfsc.geometry().hop, 160);
+//!
+//! // Push audio in chunks of any size; each completed audio frame is handed to the closure.
+//! let tone: [i16; 1000] = core::array::from_fn(|n| {
+//!     (8000.0 * libm::sinf(n as f32 * 0.2)) as i16
+//! });
+//! let mut frames = 0;
+//! for chunk in tone.chunks(37) {
+//!     mfsc.push_i16(chunk, |frame| {
+//!         assert_eq!(frame.bands.len(), 40);
+//!         frames += 1;
+//!     });
+//! }
+//! // At the end of the signal, `finish` emits the frames that reach past it (zero-padded).
+//! mfsc.finish(|_| frames += 1);
+//! assert_eq!(frames, 7); // ceil(1000 / 160)
+//! # Ok::<(), speechface::Error>(())
+//! ```
+//!
+//! ## Crate features
+//! - `defmt`: derives `defmt::Format` for the error and configuration types.
+//!
+//! ## Guarantees
+//! - Float maths go through `libm` and `core` only, so results do not depend on the platform's
+//!   maths library; the code never relies on fused multiply-add.
+//! - All state has a size fixed at compile time (see [`mfsc::Mfsc`]'s const parameter).
+#![cfg_attr(not(test), no_std)]
+#![deny(missing_docs)]
+#![deny(unsafe_code)]
+// No panicking shortcuts in the device code (tests may use them).
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::todo,
+        clippy::unimplemented,
+        clippy::unreachable
+    )
+)]
+
+mod error;
+pub mod mfsc;
+
+pub use error::Error;

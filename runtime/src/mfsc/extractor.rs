@@ -1,0 +1,357 @@
+//! The streaming MFSC extractor.
+
+use microfft::Complex32;
+
+use super::config::{ENERGY_FLOOR, Geometry, MAX_BANDS, MfscConfig, PREEMPHASIS};
+use super::filterbank::{self, NO_SEGMENT};
+use crate::Error;
+
+/// One audio frame of MFSC values, handed to the caller's closure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame<'a> {
+    /// Audio frame index `j`, counted from the start of the signal.
+    pub index: u64,
+    /// Video frame this audio frame belongs to: `j / r`.
+    pub video_frame: u64,
+    /// Position of this audio frame within its video frame: `j mod r`.
+    pub sub_frame: u32,
+    /// `ln(max(E_m, 1e-10))` for each band `m`, lowest band first.
+    pub bands: &'a [f32],
+    /// Whether a repaired sample (non-finite, or clipped to ±1) reached this frame, through its
+    /// window or through the pre-emphasis of its first sample.
+    pub repaired: bool,
+}
+
+/// Counts of input samples the extractor had to repair since it was created or reset.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Repairs {
+    /// NaN or ±∞ samples, replaced by 0.
+    pub non_finite: u64,
+    /// Finite `f32` samples outside `[-1, 1]`, clipped to ±1.
+    pub clipped: u64,
+}
+
+/// Streaming MFSC extractor for an FFT of `N` points (`N` = the next power of two at or above the
+/// window length: 512 for 25 ms at 16 kHz, 1024 at 22.05 and 25 kHz, 2048 at 44.1 and 48 kHz).
+///
+/// Its whole state lives in the struct: about `17·N + 4·MAX_BANDS` bytes (9 KB for `N = 512`).
+/// Push samples with [`push_i16`](Self::push_i16) or [`push_f32`](Self::push_f32) in chunks of
+/// any size; end the signal with [`finish`](Self::finish). The frames are the same, bit for bit,
+/// however the signal is cut into chunks.
+///
+/// # Bad samples
+/// A NaN or infinite `f32` sample is replaced by 0 and a finite one outside `[-1, 1]` is clipped
+/// to ±1, before pre-emphasis, so it affects only the frames whose window (or pre-emphasis)
+/// reaches it: later frames are exactly as if the sample had been 0 (or ±1). Such frames carry
+/// [`Frame::repaired`], and [`Mfsc::repairs`] counts the samples. The host tools refuse such
+/// audio outright instead.
+#[derive(Clone)]
+pub struct Mfsc<const N: usize> {
+    geometry: Geometry,
+    /// Symmetric Hamming window, `W` values then zeros.
+    window: [f32; N],
+    /// Per bin `k = 0..=N/2`: its filterbank segment (see `filterbank`).
+    segment: [u8; N],
+    /// Per bin: the weight towards the upper filter of its segment.
+    rise: [f32; N],
+    /// The last `N` pre-emphasised samples; sample `t` lives at `t mod N`.
+    ring: [f32; N],
+    /// FFT work buffer.
+    fft: [f32; N],
+    /// Band energies, then their logarithms, of the frame being computed.
+    energies: [f32; MAX_BANDS],
+    /// The previous (repaired) input sample, for pre-emphasis.
+    prev: f32,
+    /// Samples pushed since the start of the signal.
+    pushed: u64,
+    /// Index of the next frame to emit.
+    next: u64,
+    /// Sample count at which frame `next` is complete.
+    next_end: u64,
+    /// Index of the most recent repaired sample, if any.
+    last_repaired: Option<u64>,
+    repairs: Repairs,
+}
+
+impl<const N: usize> Mfsc<N> {
+    /// Checks `config` and builds the extractor. Fails with [`Error::FftLenMismatch`] when the
+    /// configuration needs an FFT length other than `N`.
+    pub fn new(config: &MfscConfig) -> Result<Self, Error> {
+        let geometry = config.geometry()?;
+        if geometry.fft_len != N {
+            return Err(Error::FftLenMismatch {
+                required: geometry.fft_len as u32,
+                compiled: N as u32,
+            });
+        }
+        let mut window = [0.0; N];
+        let w = geometry.window;
+        let denom = (w - 1) as f64;
+        for (n, v) in window.iter_mut().take(w).enumerate() {
+            let phase = 2.0 * core::f64::consts::PI * n as f64 / denom;
+            *v = (0.54 - 0.46 * libm::cos(phase)) as f32;
+        }
+        let mut segment = [NO_SEGMENT; N];
+        let mut rise = [0.0; N];
+        filterbank::tabulate(
+            &mut segment,
+            &mut rise,
+            N,
+            config.sample_rate,
+            geometry.bands,
+            f64::from(config.f_lo),
+            f64::from(config.f_hi_hz()),
+        );
+        let mut mfsc = Mfsc {
+            geometry,
+            window,
+            segment,
+            rise,
+            ring: [0.0; N],
+            fft: [0.0; N],
+            energies: [0.0; MAX_BANDS],
+            prev: 0.0,
+            pushed: 0,
+            next: 0,
+            next_end: 0,
+            last_repaired: None,
+            repairs: Repairs::default(),
+        };
+        mfsc.reset();
+        Ok(mfsc)
+    }
+
+    /// The frame geometry (hop, window, FFT length, bands …).
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    /// Samples pushed since the start of the current signal.
+    pub fn samples_pushed(&self) -> u64 {
+        self.pushed
+    }
+
+    /// Frames emitted since the start of the current signal.
+    pub fn frames_emitted(&self) -> u64 {
+        self.next
+    }
+
+    /// Samples repaired since the extractor was created or [`reset`](Self::reset), over all the
+    /// signals it has finished since (see "Bad samples").
+    pub fn repairs(&self) -> Repairs {
+        self.repairs
+    }
+
+    /// Forgets the current signal and the repair counts: the next sample pushed is sample 0 of a
+    /// new signal.
+    pub fn reset(&mut self) {
+        self.restart();
+        self.repairs = Repairs::default();
+    }
+
+    /// Forgets the current signal, keeping the repair counts.
+    fn restart(&mut self) {
+        self.prev = 0.0;
+        self.pushed = 0;
+        self.next = 0;
+        self.next_end = self.end_of(0);
+        self.last_repaired = None;
+    }
+
+    /// Pushes 16-bit PCM samples (each divided by 32768); calls `on_frame` for every frame they
+    /// complete, in order. Returns the number of frames emitted.
+    pub fn push_i16(&mut self, samples: &[i16], mut on_frame: impl FnMut(Frame<'_>)) -> usize {
+        let mut rest = samples;
+        let mut emitted = 0;
+        while !rest.is_empty() {
+            let (now, later) = rest.split_at(self.wanted(rest.len()));
+            for &s in now {
+                self.ingest(f32::from(s) * (1.0 / 32768.0));
+            }
+            rest = later;
+            emitted += self.emit_if_complete(&mut on_frame);
+        }
+        emitted
+    }
+
+    /// Pushes `f32` samples (nominally in `[-1, 1)`); calls `on_frame` for every frame they
+    /// complete, in order. Returns the number of frames emitted. See "Bad samples" for NaN,
+    /// infinite and out-of-range values.
+    pub fn push_f32(&mut self, samples: &[f32], mut on_frame: impl FnMut(Frame<'_>)) -> usize {
+        let mut rest = samples;
+        let mut emitted = 0;
+        while !rest.is_empty() {
+            let (now, later) = rest.split_at(self.wanted(rest.len()));
+            for &x in now {
+                let x = self.repair(x);
+                self.ingest(x);
+            }
+            rest = later;
+            emitted += self.emit_if_complete(&mut on_frame);
+        }
+        emitted
+    }
+
+    /// Ends the signal: emits the frames whose hop start `j·H` is inside the signal but whose
+    /// window reaches past its end (zeros stand in for the missing samples), then resets the
+    /// extractor for a new signal (keeping [`repairs`](Self::repairs)). Returns the number of
+    /// frames emitted.
+    pub fn finish(&mut self, mut on_frame: impl FnMut(Frame<'_>)) -> usize {
+        let total = self.geometry.frames_for(self.pushed);
+        let mut emitted = 0;
+        while self.next < total {
+            self.emit(&mut on_frame);
+            emitted += 1;
+        }
+        self.restart();
+        emitted
+    }
+
+    /// Sample count at which frame `j` is complete: `j·H + offset + W` (always ≥ 1).
+    fn end_of(&self, j: u64) -> u64 {
+        let end = self.geometry.frame_start(j) + self.geometry.window as i64;
+        end.max(1) as u64
+    }
+
+    /// How many of `available` samples to ingest before the next frame is complete.
+    fn wanted(&self, available: usize) -> usize {
+        let need = self.next_end.saturating_sub(self.pushed).max(1);
+        if need < available as u64 {
+            need as usize
+        } else {
+            available
+        }
+    }
+
+    fn repair(&mut self, x: f32) -> f32 {
+        if x.abs() <= 1.0 {
+            return x;
+        }
+        self.last_repaired = Some(self.pushed);
+        if x.is_finite() {
+            self.repairs.clipped += 1;
+            if x > 0.0 { 1.0 } else { -1.0 }
+        } else {
+            self.repairs.non_finite += 1;
+            0.0
+        }
+    }
+
+    /// Pre-emphasises one sample into the ring.
+    #[inline]
+    fn ingest(&mut self, x: f32) {
+        let y = x - PREEMPHASIS * self.prev;
+        self.prev = x;
+        if let Some(slot) = self.ring.get_mut(self.pushed as usize & (N - 1)) {
+            *slot = y;
+        }
+        self.pushed += 1;
+    }
+
+    fn emit_if_complete(&mut self, on_frame: &mut impl FnMut(Frame<'_>)) -> usize {
+        if self.pushed == self.next_end {
+            self.emit(on_frame);
+            1
+        } else {
+            0
+        }
+    }
+
+    /// Computes frame `next` from the samples available and hands it to `on_frame`.
+    fn emit(&mut self, on_frame: &mut impl FnMut(Frame<'_>)) {
+        let j = self.next;
+        let start = self.geometry.frame_start(j);
+        let repaired = self.last_repaired.is_some_and(|t| t as i64 >= start - 1);
+        self.compute(start);
+        let r = self.geometry.ratio as u64;
+        self.next += 1;
+        self.next_end = self.end_of(self.next);
+        let bands = self.energies.get(..self.geometry.bands).unwrap_or(&[]);
+        on_frame(Frame {
+            index: j,
+            video_frame: j / r,
+            sub_frame: (j % r) as u32,
+            bands,
+            repaired,
+        });
+    }
+
+    /// Window, FFT, power spectrum, filterbank and logarithm of the frame starting at sample
+    /// `start`, into `self.energies`.
+    fn compute(&mut self, start: i64) {
+        let w = self.geometry.window;
+        let end = self.pushed as i64;
+        for (n, (out, &win)) in self.fft.iter_mut().zip(self.window.iter()).enumerate() {
+            let t = start + n as i64;
+            *out = if n < w && t >= 0 && t < end {
+                // `t mod N`: the ring holds samples `pushed − N .. pushed`, and this frame's
+                // window lies inside that span (`W ≤ N`).
+                self.ring
+                    .get(t as u64 as usize & (N - 1))
+                    .copied()
+                    .unwrap_or(0.0)
+                    * win
+            } else {
+                0.0
+            };
+        }
+        let bands = self.geometry.bands;
+        let energies = &mut self.energies;
+        energies.fill(0.0);
+        let Some(spectrum) = rfft(&mut self.fft) else {
+            return;
+        };
+        // Bins 1 … N/2 − 1, then the Nyquist bin, packed by microfft into bin 0's imaginary part.
+        let nyquist = spectrum.first().map_or(0.0, |c| c.im);
+        let interior = spectrum
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(k, c)| (k, c.re * c.re + c.im * c.im));
+        let bins = interior.chain(core::iter::once((N / 2, nyquist * nyquist)));
+        for (k, power) in bins {
+            let (Some(&seg), Some(&w)) = (self.segment.get(k), self.rise.get(k)) else {
+                continue;
+            };
+            if seg == NO_SEGMENT {
+                continue;
+            }
+            let seg = usize::from(seg);
+            if let Some(e) = seg.checked_sub(1).and_then(|b| energies.get_mut(b)) {
+                *e += (1.0 - w) * power;
+            }
+            if seg < bands {
+                if let Some(e) = energies.get_mut(seg) {
+                    *e += w * power;
+                }
+            }
+        }
+        for e in energies.iter_mut().take(bands) {
+            *e = libm::logf(if *e > ENERGY_FLOOR { *e } else { ENERGY_FLOOR });
+        }
+    }
+
+    #[cfg(test)]
+    pub(crate) fn weight(&self, k: usize, band: usize) -> f32 {
+        filterbank::weight(&self.segment, &self.rise, k, band)
+    }
+}
+
+/// The `N`-point real FFT of `buf` (in place), as `N/2` complex bins with the Nyquist value in
+/// bin 0's imaginary part; `None` for a length microfft does not provide.
+fn rfft<const N: usize>(buf: &mut [f32; N]) -> Option<&mut [Complex32]> {
+    macro_rules! sizes {
+        ($($n:literal => $f:ident),*) => {
+            match N {
+                $($n => <&mut [f32; $n]>::try_from(&mut buf[..])
+                    .ok()
+                    .map(|b| &mut microfft::real::$f(b)[..]),)*
+                _ => None,
+            }
+        };
+    }
+    sizes!(8 => rfft_8, 16 => rfft_16, 32 => rfft_32, 64 => rfft_64, 128 => rfft_128,
+        256 => rfft_256, 512 => rfft_512, 1024 => rfft_1024, 2048 => rfft_2048,
+        4096 => rfft_4096)
+}
