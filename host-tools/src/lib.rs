@@ -15,8 +15,12 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod corpus;
 mod error;
 pub mod features;
+pub mod labels;
+pub mod landmarks;
+pub mod progress;
 pub mod wav;
 
 pub use error::Error;

@@ -19,6 +19,11 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Corpora: import real datasets (GRID, SAVEE, a plain folder).
+    Corpus {
+        #[command(subcommand)]
+        command: CorpusCommand,
+    },
     /// Run the main job on a bundled real clip (CMU ARCTIC a0009). No face model is shipped yet,
     /// so for now this runs the audio front-end only and says so.
     Demo {
@@ -55,6 +60,46 @@ enum Command {
     },
 }
 
+#[derive(Subcommand)]
+enum CorpusCommand {
+    /// Import a corpus from its own layout into OUT (corpus.json + 36-point landmarks).
+    Import {
+        /// The dataset's root folder.
+        dir: PathBuf,
+        /// Its layout: grid (GRID: audio_25k/sN/, alignments/sN/, phones/sN/, landmarks/sN/),
+        /// savee (AudioData/ACTOR/, Annotation/ACTOR/, landmarks/ACTOR/), or folder (NAME.wav,
+        /// NAME.TextGrid|.lab|.tsv|.segs, NAME.landmarks.csv).
+        #[arg(long, value_enum)]
+        format: ImportFormat,
+        /// Video frame rate of the landmarks (default: GRID 25, SAVEE 60, folder 25).
+        #[arg(long)]
+        fps: Option<f64>,
+        /// Interpolate gaps (frames without a face) up to this long.
+        #[arg(long, default_value_t = 200.0)]
+        max_gap_ms: f64,
+        /// Drop pieces shorter than this.
+        #[arg(long, default_value_t = 400.0)]
+        min_piece_ms: f64,
+        /// Speaker name for a flat folder (default: the folder's name).
+        #[arg(long)]
+        speaker: Option<String>,
+        /// Emotion of a folder's utterances (neutral, anger, disgust, fear, happiness, sadness,
+        /// surprise).
+        #[arg(long, default_value = "neutral")]
+        emotion: String,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum ImportFormat {
+    Grid,
+    Savee,
+    Folder,
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli.command) {
@@ -66,9 +111,10 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(command: Command) -> Result<(), speechface_host::Error> {
+fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
-        Command::Demo { out } => demo::run(&out),
+        Command::Corpus { command } => corpus(command),
+        Command::Demo { out } => Ok(demo::run(&out)?),
         Command::Features {
             input,
             fps,
@@ -100,6 +146,63 @@ fn run(command: Command) -> Result<(), speechface_host::Error> {
                 feats.bands,
                 out.display()
             );
+            Ok(())
+        }
+    }
+}
+
+fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
+    use speechface_host::corpus::{Emotion, import};
+    match command {
+        CorpusCommand::Import {
+            dir,
+            format,
+            fps,
+            max_gap_ms,
+            min_piece_ms,
+            speaker,
+            emotion,
+            out,
+        } => {
+            let format = match format {
+                ImportFormat::Grid => import::Format::Grid,
+                ImportFormat::Savee => import::Format::Savee,
+                ImportFormat::Folder => import::Format::Folder,
+            };
+            let mut opts = import::ImportOptions::new(format);
+            if let Some(fps) = fps {
+                opts.fps = fps;
+            }
+            opts.max_gap_ms = max_gap_ms;
+            opts.min_piece_ms = min_piece_ms;
+            opts.speaker = speaker;
+            opts.emotion = Emotion::parse(&emotion).ok_or_else(|| {
+                format!("--emotion {emotion:?}: use neutral, anger, disgust, fear, happiness, sadness or surprise")
+            })?;
+            opts.progress = true;
+            let m = import::import(&dir, format, &opts, &out)?;
+            let r = &m.report;
+            let speakers: std::collections::BTreeSet<&str> =
+                m.utterances.iter().map(|u| u.speaker.as_str()).collect();
+            println!(
+                "imported {} utterances of {} speakers from {} ({} layout) into {}",
+                r.utterances,
+                speakers.len(),
+                dir.display(),
+                format.name(),
+                out.display()
+            );
+            println!(
+                "landmarks: {} frames without a face, {} interpolated, {} dropped, {} pieces; {} frames past the audio cut",
+                r.gaps.missing,
+                r.gaps.interpolated,
+                r.gaps.dropped,
+                r.gaps.pieces,
+                r.frames_past_audio
+            );
+            for s in &r.skipped {
+                println!("skipped: {s}");
+            }
             Ok(())
         }
     }

@@ -57,6 +57,8 @@
 )]
 
 mod error;
+pub mod landmarks;
 pub mod mfsc;
+pub mod phones;
 
 pub use error::Error;

@@ -2,6 +2,7 @@
 //! implementation of the MFSC definition (test-only code, written from the definition and sharing
 //! nothing with the runtime but the configuration struct).
 
+pub mod fixtures;
 pub mod reference;
 
 use std::path::PathBuf;
