@@ -20,7 +20,9 @@ mod error;
 pub mod features;
 pub mod labels;
 pub mod landmarks;
+pub mod prepare;
 pub mod progress;
+pub mod shape;
 pub mod wav;
 
 pub use error::Error;

@@ -91,6 +91,33 @@ enum CorpusCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Fit the shape model (GPA + PCA) and compute training features of an imported corpus:
+    /// writes PREPARED/pipeline.json and PREPARED/data.bin.
+    Prepare {
+        /// An imported corpus (a folder with corpus.json).
+        dir: PathBuf,
+        /// Audio frames per video frame (default: 4 at 25 fps, 2 at 60 fps).
+        #[arg(long)]
+        ratio: Option<u32>,
+        /// Windows r·Ka,Kp,Kv (default: 28,11,5 at 25 fps; 30,7,3 at 60 fps).
+        #[arg(long, value_delimiter = ',', num_args = 3)]
+        windows: Option<Vec<usize>>,
+        /// Validation speakers (held out; default one in eight).
+        #[arg(long)]
+        val_speakers: Option<usize>,
+        /// Test speakers (held out; default one in eight).
+        #[arg(long)]
+        test_speakers: Option<usize>,
+        /// Variance the shape model keeps.
+        #[arg(long, default_value_t = 0.98)]
+        variance: f64,
+        /// Cap on the number of shape components.
+        #[arg(long, default_value_t = 40)]
+        max_components: usize,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -203,6 +230,64 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             for s in &r.skipped {
                 println!("skipped: {s}");
             }
+            Ok(())
+        }
+        CorpusCommand::Prepare {
+            dir,
+            ratio,
+            windows,
+            val_speakers,
+            test_speakers,
+            variance,
+            max_components,
+            out,
+        } => {
+            use speechface_host::prepare::{Part, PrepareOptions, Windows, prepare};
+            let windows = windows.map(|w| Windows {
+                audio: w[0],
+                phones: w[1],
+                output: w[2],
+            });
+            let opts = PrepareOptions {
+                ratio,
+                windows,
+                val_speakers,
+                test_speakers,
+                variance,
+                max_components,
+                progress: true,
+            };
+            let p = prepare(&dir, &out, &opts)?;
+            let s = &p.pipeline.shape;
+            let split = &p.pipeline.split;
+            println!(
+                "shape model: k = {} components keep {:.2}% of the variance (asked {:.0}%, needed {}; the paper's k is 18)",
+                s.k(),
+                100.0 * s.explained(),
+                100.0 * variance,
+                s.components_needed
+            );
+            for (name, part, speakers) in [
+                ("train", Part::Train, &split.train),
+                ("val", Part::Val, &split.val),
+                ("test", Part::Test, &split.test),
+            ] {
+                let utts = p.data.utterances.iter().filter(|u| u.part == part).count();
+                println!(
+                    "{name:>5}: {} speakers, {utts} utterances, {} frames {:?}",
+                    speakers.len(),
+                    p.samples(part).len(),
+                    speakers
+                );
+            }
+            let w = p.pipeline.windows;
+            println!(
+                "windows: {} audio frames, {} phones, {} outputs; wrote {}",
+                w.audio,
+                w.phones,
+                w.output,
+                out.display()
+            );
             Ok(())
         }
     }

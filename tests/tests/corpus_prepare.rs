@@ -1,0 +1,116 @@
+//! `corpus prepare` on imported fixtures: shape model, z-scored features, windows, split.
+
+use speechface::phones::{PHONE_COUNT, Phone};
+use speechface_host::corpus::import::{Format, ImportOptions, import};
+use speechface_host::prepare::{Part, PrepareOptions, Prepared, prepare};
+use speechface_tests::fixtures::{self, tempdir};
+
+#[test]
+fn grid_fixture_prepares_with_a_speaker_split() {
+    let src = tempdir("prep-grid-src");
+    fixtures::grid_corpus(&src);
+    let corpus = tempdir("prep-grid-corpus");
+    import(
+        &src,
+        Format::Grid,
+        &ImportOptions::new(Format::Grid),
+        &corpus,
+    )
+    .unwrap();
+    let out = tempdir("prep-grid-out");
+    let opts = PrepareOptions {
+        val_speakers: Some(1),
+        test_speakers: Some(0),
+        ..Default::default()
+    };
+    let p = prepare(&corpus, &out, &opts).unwrap();
+    assert_eq!(
+        p,
+        Prepared::read(&out).unwrap(),
+        "what is written is what was computed"
+    );
+
+    let pl = &p.pipeline;
+    assert_eq!(
+        (pl.split.train.as_slice(), pl.split.val.as_slice()),
+        (&["s1".to_string()][..], &["s2".to_string()][..])
+    );
+    assert_eq!(
+        (pl.mfsc.sample_rate, pl.mfsc.ratio, pl.mfsc.bands),
+        (25_000, 4, 40)
+    );
+    assert_eq!(
+        (pl.windows.audio, pl.windows.phones, pl.windows.output),
+        (28, 11, 5)
+    );
+    assert_eq!(pl.phones.len(), PHONE_COUNT);
+    assert!(pl.shape.explained() >= 0.98 && pl.shape.k() >= 1 && pl.shape.k() <= 40);
+    assert_eq!(p.samples(Part::Train).len(), 60);
+    assert_eq!(p.samples(Part::Val).len(), 60);
+
+    // Training MFSC are z-scored with training statistics: mean 0, variance 1 per band.
+    let bands = 40;
+    let train: Vec<&[f32]> = p
+        .data
+        .utterances
+        .iter()
+        .filter(|u| u.part == Part::Train)
+        .map(|u| u.mfsc.as_slice())
+        .collect();
+    let rows: Vec<&[f32]> = train.iter().flat_map(|m| m.chunks(bands)).collect();
+    for b in [0, 20, 39] {
+        let m: f64 = rows.iter().map(|r| f64::from(r[b])).sum::<f64>() / rows.len() as f64;
+        assert!(m.abs() < 0.05, "band {b} mean {m}");
+    }
+    // Phones per frame come from the TextGrid: frame 6 (0.26 s) is inside `b` (0.2–0.3 s).
+    let u = &p.data.utterances[0];
+    assert_eq!(u.phones[6] as usize, Phone::parse("b").unwrap().index());
+    assert_eq!(u.phones[0] as usize, Phone::SIL.index());
+    // Targets reconstruct the shape-space landmarks up to the discarded variance.
+    let k = pl.shape.k();
+    let mut worst = 0.0f64;
+    for v in 0..u.frames {
+        let b: Vec<f64> = u.targets[v * k..(v + 1) * k]
+            .iter()
+            .map(|&x| f64::from(x))
+            .collect();
+        let x = pl.shape.reconstruct(&b);
+        let truth: Vec<f64> = u.shapes[v * 72..(v + 1) * 72]
+            .iter()
+            .map(|&x| f64::from(x))
+            .collect();
+        worst = worst.max(speechface_host::shape::landmark_mse(&x, &truth));
+    }
+    assert!(worst < 1.0, "per-landmark reconstruction error {worst} px²");
+}
+
+#[test]
+fn mixed_sample_rates_are_refused() {
+    let src = tempdir("prep-mixed-src");
+    fixtures::folder_corpus(&src);
+    let spk = src.join("other");
+    std::fs::create_dir_all(&spk).unwrap();
+    let audio: Vec<i16> = (0..25_000 * 3).map(|n| ((n % 100) * 50) as i16).collect();
+    speechface_host::wav::write_i16(&spk.join("x.wav"), 25_000, &audio).unwrap();
+    std::fs::write(spk.join("x.tsv"), "0.0 3.0 SIL\n").unwrap();
+    fixtures::write_dlib_csv(&spk.join("x.landmarks.csv"), 75, &[]);
+    let corpus = tempdir("prep-mixed-corpus");
+    import(
+        &src,
+        Format::Folder,
+        &ImportOptions::new(Format::Folder),
+        &corpus,
+    )
+    .unwrap();
+    let e = prepare(
+        &corpus,
+        &tempdir("prep-mixed-out"),
+        &PrepareOptions::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("16000") && e.contains("25000") && e.contains("sox"),
+        "{e}"
+    );
+}
