@@ -45,12 +45,21 @@ pub struct Track {
 /// Reads a landmark CSV (with a header row) in any of the [`Layout`]s; empty cells mark frames
 /// where the detector found no face.
 pub fn read_csv(path: &Path) -> Result<Track, LandmarkError> {
+    let text = std::fs::read_to_string(path).map_err(|e| LandmarkError {
+        path: path.to_owned(),
+        line: 0,
+        message: format!("cannot read: {e}"),
+    })?;
+    parse_csv(&text, path)
+}
+
+/// Parses landmark CSV text (as [`read_csv`]); `path` names it in errors.
+pub fn parse_csv(text: &str, path: &Path) -> Result<Track, LandmarkError> {
     let err = |line: usize, message: String| LandmarkError {
         path: path.to_owned(),
         line,
         message,
     };
-    let text = std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read: {e}")))?;
     let mut lines = text
         .lines()
         .enumerate()

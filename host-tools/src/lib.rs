@@ -20,9 +20,11 @@ mod error;
 pub mod features;
 pub mod labels;
 pub mod landmarks;
+pub mod plot;
 pub mod prepare;
 pub mod progress;
 pub mod shape;
+pub mod synth;
 pub mod wav;
 
 pub use error::Error;

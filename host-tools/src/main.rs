@@ -91,6 +91,28 @@ enum CorpusCommand {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Synthesise a GRID-like or SAVEE-like corpus with Festival and the articulatory face model,
+    /// in the real dataset's layout (import it with `corpus import --format grid|savee`).
+    Synth {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Which dataset to imitate.
+        #[arg(long, value_enum)]
+        preset: SynthPreset,
+        /// Speakers (default: grid 8, savee 4).
+        #[arg(long)]
+        speakers: Option<usize>,
+        /// Sentences per speaker (default: grid 200, savee 105, i.e. 15 per emotion).
+        #[arg(long)]
+        sentences: Option<usize>,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Festival processes at once.
+        #[arg(long, default_value_t = 2)]
+        jobs: usize,
+    },
     /// Fit the shape model (GPA + PCA) and compute training features of an imported corpus:
     /// writes PREPARED/pipeline.json and PREPARED/data.bin.
     Prepare {
@@ -118,6 +140,12 @@ enum CorpusCommand {
         #[arg(long)]
         out: PathBuf,
     },
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SynthPreset {
+    Grid,
+    Savee,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -232,6 +260,52 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             }
             Ok(())
         }
+        CorpusCommand::Synth {
+            out,
+            preset,
+            speakers,
+            sentences,
+            seed,
+            jobs,
+        } => {
+            use speechface_host::synth::{Preset, SynthOptions, synth};
+            let preset = match preset {
+                SynthPreset::Grid => Preset::Grid,
+                SynthPreset::Savee => Preset::Savee,
+            };
+            let (default_speakers, default_sentences) = match preset {
+                Preset::Grid => (8, 200),
+                Preset::Savee => (4, 105),
+            };
+            let opts = SynthOptions {
+                preset,
+                speakers: speakers.unwrap_or(default_speakers),
+                sentences: sentences.unwrap_or(default_sentences),
+                seed,
+                jobs,
+                progress: true,
+            };
+            let start = std::time::Instant::now();
+            let r = synth(&out, &opts)?;
+            let format = if preset == Preset::Grid {
+                "grid"
+            } else {
+                "savee"
+            };
+            println!(
+                "synthesised {} utterances ({:.1} min of speech) of {} speakers in {:.0} s into {}",
+                r.utterances,
+                r.seconds / 60.0,
+                r.speakers.len(),
+                start.elapsed().as_secs_f64(),
+                out.display()
+            );
+            println!(
+                "next: speechface corpus import {} --format {format} --out CORPUS",
+                out.display()
+            );
+            Ok(())
+        }
         CorpusCommand::Prepare {
             dir,
             ratio,
@@ -280,6 +354,12 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
                     speakers
                 );
             }
+            let fig = out.join("shape_modes.png");
+            speechface_host::plot::shape_modes(s, &fig)?;
+            println!(
+                "plot of the mean shape and the first modes: {}",
+                fig.display()
+            );
             let w = p.pipeline.windows;
             println!(
                 "windows: {} audio frames, {} phones, {} outputs; wrote {}",

@@ -1,0 +1,109 @@
+//! Plots (PNG), drawn with `plotters` and the bundled DejaVu Sans font (no system fonts needed).
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use speechface::landmarks::{INNER_LIPS, JAW, NOSE, OUTER_LIPS};
+
+use crate::shape::{FRAME_PX, ShapeModel};
+
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+/// A plot could not be drawn or written.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: cannot draw the plot: {message}", path.display())]
+pub struct PlotError {
+    /// The file.
+    pub path: std::path::PathBuf,
+    /// What went wrong.
+    pub message: String,
+}
+
+fn fonts() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // Only fails for an unreadable font, which the bundled one is not.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+fn err(path: &Path) -> impl Fn(String) -> PlotError + '_ {
+    move |message| PlotError {
+        path: path.to_owned(),
+        message,
+    }
+}
+
+/// The contours of a 36-point shape (`x0, y0, …` in the 150 px frame) as polylines, y flipped
+/// for a chart whose y axis points up.
+pub fn contours(x: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let pt = |i: usize| (x[2 * i], FRAME_PX - x[2 * i + 1]);
+    let open = |r: std::ops::Range<usize>| r.map(pt).collect::<Vec<_>>();
+    let closed = |r: std::ops::Range<usize>| {
+        let mut v: Vec<_> = r.clone().map(pt).collect();
+        v.push(pt(r.start));
+        v
+    };
+    vec![
+        open(JAW),
+        open(NOSE),
+        closed(OUTER_LIPS),
+        closed(INNER_LIPS),
+    ]
+}
+
+/// The paper's Fig. 2: the mean shape, and the first three modes at ±3 standard deviations.
+pub fn shape_modes(model: &ShapeModel, path: &Path) -> Result<(), PlotError> {
+    fonts();
+    let e = err(path);
+    let root = BitMapBackend::new(path, (900, 900)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let panels = root.split_evenly((2, 2));
+    let sd = |i: usize| model.variances.get(i).map_or(0.0, |v| v.sqrt());
+    for (p, area) in panels.iter().enumerate() {
+        let title = if p == 0 {
+            "mean shape".to_owned()
+        } else if p <= model.k() {
+            format!(
+                "mode {p} (±3 sd = ±{:.1} px, {:.1}% of variance)",
+                3.0 * sd(p - 1),
+                100.0 * model.variances[p - 1] / model.total_variance
+            )
+        } else {
+            format!("mode {p} (not kept)")
+        };
+        let mut chart = ChartBuilder::on(area)
+            .caption(title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(25)
+            .y_label_area_size(35)
+            .build_cartesian_2d(0f64..FRAME_PX, 0f64..FRAME_PX)
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        let mut draw = |x: &[f64], style: ShapeStyle| -> Result<(), PlotError> {
+            for c in contours(x) {
+                chart
+                    .draw_series(LineSeries::new(c, style))
+                    .map_err(|x| e(x.to_string()))?;
+            }
+            Ok(())
+        };
+        if p == 0 || p > model.k() {
+            draw(&model.mean, BLACK.stroke_width(2))?;
+            continue;
+        }
+        let mut b = vec![0.0; model.k()];
+        b[p - 1] = -3.0 * sd(p - 1);
+        draw(&model.reconstruct(&b), BLUE.stroke_width(2))?;
+        b[p - 1] = 3.0 * sd(p - 1);
+        draw(&model.reconstruct(&b), RED.stroke_width(2))?;
+        draw(&model.mean, RGBColor(150, 150, 150).stroke_width(1))?;
+    }
+    root.present().map_err(|x| e(x.to_string()))
+}

@@ -1,0 +1,756 @@
+//! `corpus synth`: a synthetic GRID-like or SAVEE-like corpus, written in the real dataset's own
+//! layout so that the importer reads it like the real thing.
+//!
+//! - Sentences follow GRID's grammar (command, colour, preposition, letter, digit, adverb).
+//! - Speech comes from Festival (a real synthesiser, run as a subprocess) with its exact phone
+//!   timings (`utt.save.segs`); its diphone and HTS voices, with pitch level, range and speaking
+//!   rate varied, make the speakers.
+//! - Faces come from the articulatory model in [`face`], anchored on a real talking face.
+//! - The `savee` preset adds six emotions to neutral: each changes the voice (pitch level and
+//!   range, rate, loudness) and the face (mouth corners, width, opening, upper lip), with an
+//!   intensity that varies across utterances and, slowly, within them; the loudness follows the
+//!   intensity moment by moment, so part of the face is predictable from the sound and not from
+//!   the phones. In both presets a per-utterance vocal effort raises loudness and jaw opening
+//!   together (the Lombard effect).
+//!
+//! Deterministic for a seed (Festival is deterministic; all randomness here is seeded).
+
+pub mod face;
+pub mod rng;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde::Serialize;
+
+use crate::corpus::Emotion;
+use crate::labels::{self, PhoneSegment};
+use crate::landmarks;
+use crate::wav;
+use face::{Anchor, Expression, Identity};
+use rng::Rng;
+
+/// Which dataset to imitate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// GRID-like: neutral, 25 fps, GRID's layout.
+    Grid,
+    /// SAVEE-like: seven emotions, 60 fps, SAVEE's layout.
+    Savee,
+}
+
+impl Preset {
+    /// Video frame rate.
+    pub fn fps(self) -> f64 {
+        match self {
+            Preset::Grid => 25.0,
+            Preset::Savee => 60.0,
+        }
+    }
+}
+
+/// Synthesis settings.
+#[derive(Debug, Clone)]
+pub struct SynthOptions {
+    /// Which dataset to imitate.
+    pub preset: Preset,
+    /// Number of speakers.
+    pub speakers: usize,
+    /// Sentences per speaker.
+    pub sentences: usize,
+    /// Seed.
+    pub seed: u64,
+    /// Festival processes at once.
+    pub jobs: usize,
+    /// Progress bar.
+    pub progress: bool,
+}
+
+/// An error of synthesis.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SynthError {
+    /// Festival is not installed or failed.
+    #[error("{0}")]
+    Festival(String),
+    /// A file could not be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+    /// Festival's output could not be read.
+    #[error(transparent)]
+    Label(#[from] labels::LabelError),
+    /// Festival's audio could not be read.
+    #[error(transparent)]
+    Audio(#[from] crate::Error),
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SynthError + '_ {
+    move |source| SynthError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// Standard deviation of the simulated tracker's jitter, per coordinate, in image pixels (faces
+/// are about 120 px wide, as in GRID's 360 × 288 videos).
+pub const TRACKER_NOISE_PX: f64 = 0.25;
+
+/// GRID's grammar.
+const COMMANDS: [&str; 4] = ["bin", "lay", "place", "set"];
+const COLOURS: [&str; 4] = ["blue", "green", "red", "white"];
+const PREPOSITIONS: [&str; 4] = ["at", "by", "in", "with"];
+const LETTERS: &str = "abcdefghijklmnopqrstuvxyz"; // no w
+const DIGITS: [&str; 10] = [
+    "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
+];
+const ADVERBS: [&str; 4] = ["again", "now", "please", "soon"];
+
+/// A GRID sentence: its six words and its GRID-style id (`bbaf2n`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Sentence {
+    /// The words.
+    pub words: [String; 6],
+    /// GRID's file name: the words' initials, the digit as a number.
+    pub id: String,
+}
+
+impl Sentence {
+    /// A random sentence.
+    pub fn random(rng: &mut Rng) -> Sentence {
+        let letter = LETTERS.as_bytes()[rng.below(LETTERS.len())] as char;
+        let digit = rng.below(10);
+        let words = [
+            COMMANDS[rng.below(4)].to_owned(),
+            COLOURS[rng.below(4)].to_owned(),
+            PREPOSITIONS[rng.below(4)].to_owned(),
+            letter.to_string(),
+            DIGITS[digit].to_owned(),
+            ADVERBS[rng.below(4)].to_owned(),
+        ];
+        let id: String = [
+            &words[0][..1],
+            &words[1][..1],
+            &words[2][..1],
+            &words[3],
+            &digit.to_string(),
+            &words[5][..1],
+        ]
+        .concat();
+        Sentence { words, id }
+    }
+
+    /// What Festival is asked to say (the letter in capitals, so it is spoken as a letter).
+    fn festival_text(&self) -> String {
+        let mut w = self.words.clone();
+        w[3] = w[3].to_uppercase();
+        w.join(" ")
+    }
+}
+
+/// A speaker's voice.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Voice {
+    /// Festival voice.
+    pub festival: &'static str,
+    /// Mean F0 (Hz; diphone voices).
+    pub f0_mean: f64,
+    /// F0 standard deviation (Hz).
+    pub f0_std: f64,
+    /// Duration stretch (diphone voices).
+    pub stretch: f64,
+}
+
+const VOICES: [Voice; 8] = [
+    Voice {
+        festival: "kal_diphone",
+        f0_mean: 100.0,
+        f0_std: 14.0,
+        stretch: 1.0,
+    },
+    Voice {
+        festival: "ked_diphone",
+        f0_mean: 95.0,
+        f0_std: 12.0,
+        stretch: 1.05,
+    },
+    Voice {
+        festival: "kal_diphone",
+        f0_mean: 130.0,
+        f0_std: 20.0,
+        stretch: 0.92,
+    },
+    Voice {
+        festival: "ked_diphone",
+        f0_mean: 125.0,
+        f0_std: 18.0,
+        stretch: 0.95,
+    },
+    Voice {
+        festival: "cmu_us_slt_arctic_hts",
+        f0_mean: 0.0,
+        f0_std: 0.0,
+        stretch: 1.0,
+    },
+    Voice {
+        festival: "kal_diphone",
+        f0_mean: 165.0,
+        f0_std: 28.0,
+        stretch: 1.08,
+    },
+    Voice {
+        festival: "ked_diphone",
+        f0_mean: 150.0,
+        f0_std: 25.0,
+        stretch: 1.12,
+    },
+    Voice {
+        festival: "kal_diphone",
+        f0_mean: 200.0,
+        f0_std: 35.0,
+        stretch: 0.97,
+    },
+];
+
+/// Voice of speaker `i` (the HTS voice has no pitch or rate control, so emotions skip it).
+pub fn voice(i: usize, preset: Preset) -> Voice {
+    let pool: Vec<Voice> = VOICES
+        .iter()
+        .copied()
+        .filter(|v| preset == Preset::Grid || v.f0_mean > 0.0)
+        .collect();
+    let mut v = pool[i % pool.len()];
+    let round = (i / pool.len()) as f64;
+    v.f0_mean *= 1.0 + 0.07 * round;
+    v.stretch *= 1.0 + 0.04 * round * if i % 2 == 0 { 1.0 } else { -1.0 };
+    v
+}
+
+/// How an emotion changes voice and face (at full intensity).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct EmotionStyle {
+    /// Emotion.
+    pub emotion: Emotion,
+    /// F0 mean factor.
+    pub f0: f64,
+    /// F0 range factor.
+    pub range: f64,
+    /// Duration factor (above 1 is slower).
+    pub rate: f64,
+    /// Loudness factor.
+    pub loudness: f64,
+    /// Mouth-corner raise.
+    pub corners: f64,
+    /// Width offset.
+    pub width: f64,
+    /// Opening offset.
+    pub open: f64,
+    /// Opening gain.
+    pub open_gain: f64,
+    /// Upper-lip raise.
+    pub upper_lip: f64,
+}
+
+/// The emotion table.
+pub const STYLES: [EmotionStyle; 7] = [
+    EmotionStyle {
+        emotion: Emotion::Neutral,
+        f0: 1.0,
+        range: 1.0,
+        rate: 1.0,
+        loudness: 1.0,
+        corners: 0.0,
+        width: 0.0,
+        open: 0.0,
+        open_gain: 1.0,
+        upper_lip: 0.0,
+    },
+    EmotionStyle {
+        emotion: Emotion::Anger,
+        f0: 1.15,
+        range: 1.5,
+        rate: 0.9,
+        loudness: 1.6,
+        corners: -0.4,
+        width: -0.25,
+        open: -0.05,
+        open_gain: 1.15,
+        upper_lip: 0.3,
+    },
+    EmotionStyle {
+        emotion: Emotion::Disgust,
+        f0: 0.92,
+        range: 0.8,
+        rate: 1.12,
+        loudness: 0.9,
+        corners: -0.5,
+        width: -0.1,
+        open: 0.0,
+        open_gain: 0.85,
+        upper_lip: 1.0,
+    },
+    EmotionStyle {
+        emotion: Emotion::Fear,
+        f0: 1.25,
+        range: 1.3,
+        rate: 0.88,
+        loudness: 0.8,
+        corners: -0.2,
+        width: 0.45,
+        open: 0.1,
+        open_gain: 1.0,
+        upper_lip: 0.2,
+    },
+    EmotionStyle {
+        emotion: Emotion::Happiness,
+        f0: 1.2,
+        range: 1.45,
+        rate: 0.95,
+        loudness: 1.25,
+        corners: 1.0,
+        width: 0.45,
+        open: 0.05,
+        open_gain: 1.05,
+        upper_lip: 0.0,
+    },
+    EmotionStyle {
+        emotion: Emotion::Sadness,
+        f0: 0.85,
+        range: 0.6,
+        rate: 1.25,
+        loudness: 0.6,
+        corners: -0.8,
+        width: -0.15,
+        open: -0.02,
+        open_gain: 0.7,
+        upper_lip: 0.0,
+    },
+    EmotionStyle {
+        emotion: Emotion::Surprise,
+        f0: 1.3,
+        range: 1.8,
+        rate: 1.0,
+        loudness: 1.3,
+        corners: 0.2,
+        width: -0.3,
+        open: 0.35,
+        open_gain: 1.2,
+        upper_lip: 0.5,
+    },
+];
+
+/// One utterance to synthesise.
+#[derive(Debug, Clone)]
+struct Plan {
+    speaker: String,
+    name: String,
+    sentence: Sentence,
+    style: EmotionStyle,
+    /// Emotion intensity of the utterance (0 for neutral).
+    intensity: f64,
+    /// Vocal effort.
+    effort: f64,
+    /// Slow intensity modulation: period (s) and phase.
+    period: f64,
+    phase: f64,
+    voice: Voice,
+    seed: u64,
+}
+
+impl Plan {
+    /// Emotion intensity at time `t`.
+    fn intensity_at(&self, t: f64) -> f64 {
+        self.intensity * (0.7 + 0.3 * (std::f64::consts::TAU * t / self.period + self.phase).sin())
+    }
+
+    fn loudness_at(&self, t: f64) -> f64 {
+        self.effort * (1.0 + (self.style.loudness - 1.0) * self.intensity_at(t))
+    }
+}
+
+/// What was synthesised.
+#[derive(Debug, Clone, Serialize)]
+pub struct SynthReport {
+    /// Preset.
+    pub preset: Preset,
+    /// Seed.
+    pub seed: u64,
+    /// Utterances written.
+    pub utterances: usize,
+    /// Seconds of audio.
+    pub seconds: f64,
+    /// Speakers with their voices and faces.
+    pub speakers: Vec<SpeakerInfo>,
+    /// Emotion table used.
+    pub styles: Vec<EmotionStyle>,
+    /// Frames of the real track the face model is anchored on.
+    pub anchor_frames: usize,
+}
+
+/// A speaker of the synthetic corpus.
+#[derive(Debug, Clone, Serialize)]
+pub struct SpeakerInfo {
+    /// Name.
+    pub name: String,
+    /// Voice.
+    pub voice: Voice,
+    /// Face proportions: width, jaw, mouth width, lip thickness, articulation gain.
+    pub face: [f64; 5],
+}
+
+fn speaker_name(preset: Preset, i: usize) -> String {
+    match preset {
+        Preset::Grid => format!("s{}", i + 1),
+        Preset::Savee => {
+            let a = (b'A' + (i / 26) as u8 % 26) as char;
+            let b = (b'A' + (i % 26) as u8) as char;
+            format!("S{a}{b}")
+        }
+    }
+}
+
+/// Checks that Festival and its voices are installed.
+pub fn check_festival() -> Result<(), SynthError> {
+    let hint = "install Festival and its voices: `apt-get install festival festvox-kallpc16k festvox-kdlpc16k festvox-us-slt-hts`";
+    match Command::new("festival").arg("--version").output() {
+        Ok(o) if o.status.success() => Ok(()),
+        Ok(o) => Err(SynthError::Festival(format!(
+            "`festival --version` failed ({}); {hint}",
+            String::from_utf8_lossy(&o.stderr).trim()
+        ))),
+        Err(e) => Err(SynthError::Festival(format!(
+            "cannot run `festival` ({e}); {hint}"
+        ))),
+    }
+}
+
+/// Synthesises a corpus into `out`.
+pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError> {
+    check_festival()?;
+    let root = Rng::new(opts.seed);
+    let anchor = Anchor::carphone();
+    let mut plans = Vec::new();
+    let mut speakers = Vec::new();
+    let mut ids: Vec<Identity> = Vec::new();
+    for s in 0..opts.speakers {
+        let mut rng = root.fork(1000 + s as u64);
+        let name = speaker_name(opts.preset, s);
+        let v = voice(s, opts.preset);
+        let id = Identity::random(&mut rng);
+        speakers.push(SpeakerInfo {
+            name: name.clone(),
+            voice: v,
+            face: [
+                id.face_width,
+                id.jaw_length,
+                id.mouth_width,
+                id.lip_thickness,
+                id.articulation,
+            ],
+        });
+        ids.push(id);
+        let mut used = std::collections::BTreeSet::new();
+        let mut per_emotion = [0usize; 7];
+        for u in 0..opts.sentences {
+            let sentence = loop {
+                let s = Sentence::random(&mut rng);
+                if used.len() >= 64_000 || used.insert(s.id.clone()) {
+                    break s;
+                }
+            };
+            let style = match opts.preset {
+                Preset::Grid => STYLES[0],
+                Preset::Savee => STYLES[u % 7],
+            };
+            let e = u % 7;
+            per_emotion[e] += 1;
+            let name = match opts.preset {
+                Preset::Grid => sentence.id.clone(),
+                Preset::Savee => format!("{}{:02}", style.emotion.savee_code(), per_emotion[e]),
+            };
+            let intensity = if style.emotion == Emotion::Neutral {
+                0.0
+            } else {
+                rng.uniform(0.4, 1.0)
+            };
+            plans.push(Plan {
+                speaker: speakers[s].name.clone(),
+                name,
+                sentence,
+                style,
+                intensity,
+                effort: rng.uniform(0.8, 1.25),
+                period: rng.uniform(1.0, 2.5),
+                phase: rng.uniform(0.0, std::f64::consts::TAU),
+                voice: v,
+                seed: rng.next_u64(),
+            });
+        }
+    }
+
+    let tmp = out.join(".festival");
+    std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
+    let bar = crate::progress::bar(plans.len() as u64, "synthesising", opts.progress);
+    // Festival runs per speaker, `jobs` at a time.
+    let by_speaker: Vec<Vec<&Plan>> = speakers
+        .iter()
+        .map(|s| plans.iter().filter(|p| p.speaker == s.name).collect())
+        .collect();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results: std::sync::Mutex<Vec<Result<(), SynthError>>> = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..opts.jobs.max(1) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                    let Some(batch) = by_speaker.get(i) else {
+                        break;
+                    };
+                    let r = run_festival(&tmp, batch).and_then(|()| {
+                        for p in batch {
+                            finish_utterance(out, &tmp, p, &anchor, &ids[i], opts.preset)?;
+                            bar.inc(1);
+                        }
+                        Ok(())
+                    });
+                    if let Ok(mut v) = results.lock() {
+                        v.push(r);
+                    }
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    for r in results.into_inner().unwrap_or_default() {
+        r?;
+    }
+    let _ = std::fs::remove_dir_all(&tmp);
+    let mut seconds = 0.0;
+    for p in &plans {
+        seconds += wav::read(&audio_path(out, p, opts.preset))?.seconds();
+    }
+    let report = SynthReport {
+        preset: opts.preset,
+        seed: opts.seed,
+        utterances: plans.len(),
+        seconds,
+        speakers,
+        styles: match opts.preset {
+            Preset::Grid => vec![STYLES[0]],
+            Preset::Savee => STYLES.to_vec(),
+        },
+        anchor_frames: anchor.frames,
+    };
+    let path = out.join("synth.json");
+    let text = serde_json::to_string_pretty(&report).unwrap_or_default();
+    std::fs::write(&path, text).map_err(io(&path))?;
+    Ok(report)
+}
+
+fn audio_path(out: &Path, p: &Plan, preset: Preset) -> PathBuf {
+    match preset {
+        Preset::Grid => out
+            .join("audio")
+            .join(&p.speaker)
+            .join(format!("{}.wav", p.name)),
+        Preset::Savee => out
+            .join("AudioData")
+            .join(&p.speaker)
+            .join(format!("{}.wav", p.name)),
+    }
+}
+
+fn tmp_stem(tmp: &Path, p: &Plan) -> PathBuf {
+    tmp.join(format!("{}_{}", p.speaker, p.name))
+}
+
+/// Runs one Festival process for a batch of utterances of one speaker.
+fn run_festival(tmp: &Path, batch: &[&Plan]) -> Result<(), SynthError> {
+    let Some(first) = batch.first() else {
+        return Ok(());
+    };
+    let mut script = format!("(voice_{})\n", first.voice.festival);
+    for p in batch {
+        let stem = tmp_stem(tmp, p);
+        let stem = stem.to_string_lossy();
+        let v = p.voice;
+        if v.f0_mean > 0.0 {
+            let i = p.intensity;
+            let f0 = v.f0_mean * (1.0 + (p.style.f0 - 1.0) * i);
+            let std = v.f0_std * (1.0 + (p.style.range - 1.0) * i);
+            let stretch = v.stretch * (1.0 + (p.style.rate - 1.0) * i);
+            let _ = writeln!(script, "(Parameter.set 'Duration_Stretch {stretch:.4})");
+            let _ = writeln!(
+                script,
+                "(set! int_lr_params '((target_f0_mean {f0:.2}) (target_f0_std {std:.2}) (model_f0_mean 170) (model_f0_std 34)))"
+            );
+        }
+        let _ = writeln!(
+            script,
+            "(set! utt (SynthText \"{}\"))",
+            p.sentence.festival_text()
+        );
+        let _ = writeln!(script, "(utt.wave.resample utt 16000)");
+        let _ = writeln!(script, "(utt.save.wave utt \"{stem}.wav\" 'riff)");
+        let _ = writeln!(script, "(utt.save.segs utt \"{stem}.segs\")");
+        let _ = writeln!(script, "(utt.save.words utt \"{stem}.words\")");
+    }
+    let path = tmp.join(format!("{}.scm", first.speaker));
+    std::fs::write(&path, script).map_err(io(&path))?;
+    let o = Command::new("festival")
+        .arg("-b")
+        .arg(&path)
+        .output()
+        .map_err(|e| SynthError::Festival(format!("cannot run festival: {e}")))?;
+    let missing = batch
+        .iter()
+        .find(|p| !tmp_stem(tmp, p).with_extension("segs").is_file());
+    if !o.status.success() || missing.is_some() {
+        return Err(SynthError::Festival(format!(
+            "festival failed on {} (voice {}): {}; is the voice installed (festvox-kallpc16k, festvox-kdlpc16k, festvox-us-slt-hts)?",
+            path.display(),
+            first.voice.festival,
+            String::from_utf8_lossy(&o.stderr).trim()
+        )));
+    }
+    Ok(())
+}
+
+/// Reads Festival's `utt.save.words` output: (end time, word) after the `#` line.
+fn read_word_ends(path: &Path) -> Result<Vec<f64>, SynthError> {
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let body = text.split_once("\n#\n").map_or(text.as_str(), |(_, b)| b);
+    Ok(body
+        .lines()
+        .filter_map(|l| l.split_whitespace().next()?.parse().ok())
+        .collect())
+}
+
+/// Turns one utterance's Festival output into the layout's files: audio with its loudness
+/// contour, phones, words, landmarks.
+fn finish_utterance(
+    out: &Path,
+    tmp: &Path,
+    p: &Plan,
+    anchor: &Anchor,
+    id: &Identity,
+    preset: Preset,
+) -> Result<(), SynthError> {
+    let stem = tmp_stem(tmp, p);
+    let audio = wav::read(&stem.with_extension("wav"))?;
+    let phones: Vec<PhoneSegment> = labels::read_festival_segs(&stem.with_extension("segs"))?;
+    let rate = f64::from(audio.sample_rate);
+    let x: Vec<f64> = match &audio.pcm {
+        wav::Pcm::I16(s) => s.iter().map(|&v| f64::from(v) / 32768.0).collect(),
+        wav::Pcm::F32(s) => s.iter().map(|&v| f64::from(v)).collect(),
+    };
+    let rms = (x.iter().map(|v| v * v).sum::<f64>() / x.len().max(1) as f64)
+        .sqrt()
+        .max(1e-9);
+    let pcm: Vec<i16> = x
+        .iter()
+        .enumerate()
+        .map(|(n, v)| {
+            let g = 0.05 / rms * p.loudness_at(n as f64 / rate);
+            (v * g * 32768.0).clamp(-32767.0, 32767.0) as i16
+        })
+        .collect();
+    let (wav_path, phone_path, lm_path) = match preset {
+        Preset::Grid => (
+            audio_path(out, p, preset),
+            out.join("phones")
+                .join(&p.speaker)
+                .join(format!("{}.segs", p.name)),
+            out.join("landmarks")
+                .join(&p.speaker)
+                .join(format!("{}.csv", p.name)),
+        ),
+        Preset::Savee => (
+            audio_path(out, p, preset),
+            out.join("Annotation")
+                .join(&p.speaker)
+                .join(format!("{}.segs", p.name)),
+            out.join("landmarks")
+                .join(&p.speaker)
+                .join(format!("{}.csv", p.name)),
+        ),
+    };
+    for path in [&wav_path, &phone_path, &lm_path] {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+    }
+    wav::write_i16(&wav_path, audio.sample_rate, &pcm)?;
+    std::fs::copy(stem.with_extension("segs"), &phone_path).map_err(io(&phone_path))?;
+    if preset == Preset::Grid {
+        // GRID's word alignment, in 25 kHz samples, silences at the ends.
+        let ends = read_word_ends(&stem.with_extension("words"))?;
+        let speech_start = phones
+            .first()
+            .map_or(0.0, |s| if s.phone.is_silence() { s.end } else { s.start });
+        let total = audio.seconds();
+        let mut text = format!("0 {} sil\n", (speech_start * 25_000.0).round());
+        let mut start = speech_start;
+        for (w, end) in p.sentence.words.iter().zip(&ends) {
+            let _ = writeln!(
+                text,
+                "{} {} {w}",
+                (start * 25_000.0).round(),
+                (end * 25_000.0).round()
+            );
+            start = *end;
+        }
+        let _ = writeln!(
+            text,
+            "{} {} sil",
+            (start * 25_000.0).round(),
+            (total * 25_000.0).round()
+        );
+        let path = out
+            .join("alignments")
+            .join(&p.speaker)
+            .join(format!("{}.align", p.name));
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io(dir))?;
+        }
+        std::fs::write(&path, text).map_err(io(&path))?;
+    }
+    // The face, frame by frame.
+    let fps = preset.fps();
+    let frames = (audio.seconds() * fps).ceil() as usize;
+    let mut rng = Rng::new(p.seed);
+    let pose_phase: [f64; 4] = std::array::from_fn(|_| rng.uniform(0.0, std::f64::consts::TAU));
+    let tilt = rng.uniform(-0.05, 0.05);
+    let track: Vec<Option<landmarks::Shape>> = (0..frames)
+        .map(|f| {
+            let t = (f as f64 + 0.5) / fps;
+            let (open, width) = face::articulate(&phones, t);
+            let i = p.intensity_at(t);
+            let s = &p.style;
+            let expr = Expression {
+                corners: s.corners * i,
+                width: s.width * i,
+                open: s.open * i,
+                open_gain: p.effort.powf(0.8) * (1.0 + (s.open_gain - 1.0) * i),
+                upper_lip: s.upper_lip * i,
+            };
+            let v = face::face(anchor, id, open, width, &expr);
+            let tau = std::f64::consts::TAU;
+            let pose = [
+                tilt + 0.015 * (tau * t / 1.7 + pose_phase[0]).sin(),
+                1.0 + 0.01 * (tau * t / 2.3 + pose_phase[1]).sin(),
+                2.0 * (tau * t / 3.1 + pose_phase[2]).sin(),
+                1.5 * (tau * t / 2.7 + pose_phase[3]).sin(),
+            ];
+            Some(face::to_pixels(&v, id, pose, TRACKER_NOISE_PX, &mut rng))
+        })
+        .collect();
+    landmarks::write_csv(&lm_path, &track).map_err(io(&lm_path))?;
+    Ok(())
+}
