@@ -17,14 +17,20 @@
 
 pub mod corpus;
 mod error;
+pub mod eval;
 pub mod features;
 pub mod labels;
 pub mod landmarks;
 pub mod plot;
 pub mod prepare;
 pub mod progress;
+pub mod report;
 pub mod shape;
+#[cfg(feature = "train")]
+pub mod study;
 pub mod synth;
+#[cfg(feature = "train")]
+pub mod train;
 pub mod wav;
 
 pub use error::Error;

@@ -19,6 +19,83 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Train a text, speech or multimodal network on prepared data (feature `train`).
+    #[cfg(feature = "train")]
+    Train {
+        /// Prepared data (from `corpus prepare`).
+        prepared: PathBuf,
+        /// Which inputs the network uses.
+        #[arg(long, value_enum)]
+        arch: speechface_host::train::model::Arch,
+        /// Layer sizes: paper or tiny.
+        #[arg(long, default_value = "tiny")]
+        preset: String,
+        /// Most epochs.
+        #[arg(long, default_value_t = 50)]
+        epochs: usize,
+        /// Early stopping: epochs without a better validation loss.
+        #[arg(long, default_value_t = 5)]
+        patience: usize,
+        /// Mini-batch size.
+        #[arg(long, default_value_t = 128)]
+        batch: usize,
+        /// Adam learning rate.
+        #[arg(long, default_value_t = 1e-3)]
+        lr: f64,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Training frames per epoch (default: all).
+        #[arg(long)]
+        samples_per_epoch: Option<usize>,
+        /// Validation frames (default: all).
+        #[arg(long)]
+        val_samples: Option<usize>,
+        /// Where to train: flex (CPU), wgpu or cuda (GPU builds).
+        #[arg(long, value_enum, default_value = "flex")]
+        device: speechface_host::train::training::DeviceChoice,
+        /// Continue the run in OUT.
+        #[arg(long)]
+        resume: bool,
+        /// Run folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Evaluate trained runs on the prepared data's test speakers: REPORT.json and REPORT.md.
+    #[cfg(feature = "train")]
+    Eval {
+        /// Prepared data.
+        prepared: PathBuf,
+        /// Run folders (from `train`).
+        #[arg(long = "run", required = true)]
+        runs: Vec<PathBuf>,
+        /// Report path without extension.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Reproduce the paper's study on the synthetic corpora: synthesise, import, prepare, train
+    /// the three networks on each, evaluate, and write Table I.
+    #[cfg(feature = "train")]
+    Study {
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Layer sizes: paper or tiny.
+        #[arg(long, default_value = "paper")]
+        preset: String,
+        /// Most epochs per network.
+        #[arg(long, default_value_t = 30)]
+        epochs: usize,
+        /// Training frames per epoch (default: all).
+        #[arg(long)]
+        samples_per_epoch: Option<usize>,
+        /// A small corpus and few epochs: minutes, for checking the pipeline.
+        #[arg(long)]
+        quick: bool,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Corpora: import real datasets (GRID, SAVEE, a plain folder).
     Corpus {
         #[command(subcommand)]
@@ -168,6 +245,100 @@ fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
+        #[cfg(feature = "train")]
+        Command::Train {
+            prepared,
+            arch,
+            preset,
+            epochs,
+            patience,
+            batch,
+            lr,
+            seed,
+            samples_per_epoch,
+            val_samples,
+            device,
+            resume,
+            out,
+        } => {
+            use speechface_host::train::{model::Sizes, training};
+            let sizes = Sizes::preset(&preset)
+                .ok_or_else(|| format!("--preset {preset:?}: use paper or tiny"))?;
+            let mut opts = training::TrainOptions::new(arch, sizes);
+            opts.epochs = epochs;
+            opts.patience = patience;
+            opts.batch = batch;
+            opts.learning_rate = lr;
+            opts.seed = seed;
+            opts.samples_per_epoch = samples_per_epoch;
+            opts.val_samples = val_samples;
+            opts.device = device;
+            let s = training::train(&prepared, &out, &opts, resume, true)?;
+            let params = s.info.model.parameters()?;
+            let last = s.log.last();
+            println!(
+                "{} / {}: {} parameters, {} epochs{}, best epoch {} with validation MSE {:.4} (PCA px²){}",
+                arch.name(),
+                preset,
+                params,
+                s.log.len(),
+                if s.stopped_early {
+                    " (stopped early)"
+                } else {
+                    ""
+                },
+                s.info.best_epoch,
+                s.info.best_val_mse,
+                last.map_or(String::new(), |e| format!(
+                    "; {:.0} training samples/s",
+                    e.samples_per_second
+                ))
+            );
+            println!(
+                "run: {} (loss curve: {})",
+                out.display(),
+                out.join("loss.png").display()
+            );
+            Ok(())
+        }
+        #[cfg(feature = "train")]
+        Command::Eval {
+            prepared,
+            runs,
+            out,
+        } => {
+            let report = speechface_host::study::evaluate_runs(&prepared, &runs)?;
+            report.write(&out)?;
+            print!("{}", report.markdown());
+            println!(
+                "wrote {} and {}",
+                out.with_extension("json").display(),
+                out.with_extension("md").display()
+            );
+            Ok(())
+        }
+        #[cfg(feature = "train")]
+        Command::Study {
+            out,
+            preset,
+            epochs,
+            samples_per_epoch,
+            quick,
+            seed,
+        } => {
+            let opts = speechface_host::study::StudyOptions {
+                preset,
+                epochs,
+                samples_per_epoch,
+                quick,
+                seed,
+                progress: true,
+            };
+            let table = speechface_host::study::run(&out, &opts)?;
+            println!("{table}");
+            println!("wrote {}", out.join("study.md").display());
+            Ok(())
+        }
         Command::Corpus { command } => corpus(command),
         Command::Demo { out } => Ok(demo::run(&out)?),
         Command::Features {

@@ -107,3 +107,62 @@ pub fn shape_modes(model: &ShapeModel, path: &Path) -> Result<(), PlotError> {
     }
     root.present().map_err(|x| e(x.to_string()))
 }
+
+/// A loss curve like the paper's Fig. 4: training and validation MSE per epoch, log scale.
+/// `epochs` holds `(epoch, train, validation)`.
+pub fn loss_curve(epochs: &[(usize, f64, f64)], title: &str, path: &Path) -> Result<(), PlotError> {
+    fonts();
+    let e = err(path);
+    let root = BitMapBackend::new(path, (800, 500)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let last = epochs.last().map_or(1, |x| x.0).max(2);
+    let values = epochs
+        .iter()
+        .flat_map(|x| [x.1, x.2])
+        .filter(|v| v.is_finite() && *v > 0.0);
+    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    let (lo, hi) = if lo > hi {
+        (0.1, 1.0)
+    } else {
+        (lo / 1.3, hi * 1.3)
+    };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!("{title}: MSE per epoch (PCA space)"),
+            ("sans-serif", 20),
+        )
+        .margin(15)
+        .x_label_area_size(35)
+        .y_label_area_size(60)
+        .build_cartesian_2d(1usize..last, (lo..hi).log_scale())
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("epoch")
+        .y_desc("MSE (px²)")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .draw_series(LineSeries::new(
+            epochs.iter().map(|x| (x.0, x.1)),
+            BLUE.stroke_width(2),
+        ))
+        .map_err(|x| e(x.to_string()))?
+        .label("training")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE.stroke_width(2)));
+    chart
+        .draw_series(LineSeries::new(
+            epochs.iter().map(|x| (x.0, x.2)),
+            RED.stroke_width(2),
+        ))
+        .map_err(|x| e(x.to_string()))?
+        .label("validation")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    root.present().map_err(|x| e(x.to_string()))
+}

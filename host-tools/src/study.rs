@@ -1,0 +1,183 @@
+//! The paper's study on the synthetic corpora, in one command (`speechface study`), and the
+//! evaluation of trained runs (`speechface eval`).
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::corpus::import::{Format, ImportOptions, import};
+use crate::eval::evaluate;
+use crate::prepare::{Part, PrepareOptions, Prepared, prepare};
+use crate::report::{Report, Row, table_one};
+use crate::synth::{Preset, SynthOptions, synth};
+use crate::train::inference::Run;
+use crate::train::model::{Arch, Sizes};
+use crate::train::training::{DeviceChoice, TrainOptions, train};
+
+/// Evaluates runs on the test speakers of `prepared` (validation speakers if it has none).
+pub fn evaluate_runs(
+    prepared_dir: &Path,
+    runs: &[PathBuf],
+) -> Result<Report, Box<dyn std::error::Error>> {
+    let prepared = Prepared::read(prepared_dir)?;
+    let part = if prepared.samples(Part::Test).is_empty() {
+        Part::Val
+    } else {
+        Part::Test
+    };
+    let mut rows = Vec::new();
+    for dir in runs {
+        let run = Run::load(dir, DeviceChoice::Flex)?;
+        if run.info.model.output != prepared.pipeline.shape.k() * prepared.pipeline.windows.output {
+            return Err(format!(
+                "{}: trained on other prepared data ({} outputs, this data needs {})",
+                dir.display(),
+                run.info.model.output,
+                prepared.pipeline.shape.k() * prepared.pipeline.windows.output
+            )
+            .into());
+        }
+        let figures = evaluate(&prepared, part, |s| run.predict(&prepared, s));
+        rows.push(Row {
+            run: dir.display().to_string(),
+            arch: run.info.options.arch.name().into(),
+            preset: run.info.options.sizes.name.clone(),
+            figures,
+        });
+    }
+    Ok(Report {
+        prepared: prepared_dir.display().to_string(),
+        split: if part == Part::Test {
+            "test"
+        } else {
+            "validation"
+        }
+        .into(),
+        rows,
+    })
+}
+
+/// Study settings.
+#[derive(Debug, Clone)]
+pub struct StudyOptions {
+    /// Layer sizes (`paper` or `tiny`).
+    pub preset: String,
+    /// Most epochs per network.
+    pub epochs: usize,
+    /// Training frames per epoch.
+    pub samples_per_epoch: Option<usize>,
+    /// Small corpora, few epochs.
+    pub quick: bool,
+    /// Seed.
+    pub seed: u64,
+    /// Progress bars.
+    pub progress: bool,
+}
+
+/// Runs the study into `out`; returns Table I as Markdown (also in `out/study.md`).
+pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error::Error>> {
+    let sizes = Sizes::preset(&opts.preset)
+        .ok_or_else(|| format!("--preset {:?}: use paper or tiny", opts.preset))?;
+    let mut reports = Vec::new();
+    let mut log = String::new();
+    for (name, preset, format, speakers, sentences) in [
+        (
+            "grid",
+            Preset::Grid,
+            Format::Grid,
+            if opts.quick { 4 } else { 8 },
+            if opts.quick { 20 } else { 200 },
+        ),
+        (
+            "savee",
+            Preset::Savee,
+            Format::Savee,
+            4,
+            if opts.quick { 28 } else { 105 },
+        ),
+    ] {
+        let dir = out.join(name);
+        let raw = dir.join("raw");
+        let corpus = dir.join("corpus");
+        let prepared_dir = dir.join("prepared");
+        let start = std::time::Instant::now();
+        if !raw.join("synth.json").is_file() {
+            synth(
+                &raw,
+                &SynthOptions {
+                    preset,
+                    speakers,
+                    sentences,
+                    seed: opts.seed,
+                    jobs: 2,
+                    progress: opts.progress,
+                },
+            )?;
+        }
+        import(&raw, format, &ImportOptions::new(format), &corpus)?;
+        let prepared = prepare(
+            &corpus,
+            &prepared_dir,
+            &PrepareOptions {
+                val_speakers: Some(1),
+                test_speakers: Some(1),
+                progress: opts.progress,
+                ..Default::default()
+            },
+        )?;
+        crate::plot::shape_modes(&prepared.pipeline.shape, &dir.join("shape_modes.png"))?;
+        let _ = writeln!(
+            log,
+            "- {name}: {speakers} speakers × {sentences} sentences, k = {}, corpus and features in {:.0} s",
+            prepared.pipeline.shape.k(),
+            start.elapsed().as_secs_f64()
+        );
+        let mut runs = Vec::new();
+        for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
+            let run_dir = dir.join(format!("run-{}", arch.name()));
+            let mut t = TrainOptions::new(arch, sizes.clone());
+            t.epochs = if opts.quick {
+                opts.epochs.min(3)
+            } else {
+                opts.epochs
+            };
+            t.samples_per_epoch = opts.samples_per_epoch;
+            t.seed = opts.seed;
+            let start = std::time::Instant::now();
+            let s = train(&prepared_dir, &run_dir, &t, true, opts.progress)?;
+            let _ = writeln!(
+                log,
+                "  - {}: {} epochs (best {}), {:.0} s, {:.0} samples/s",
+                arch.name(),
+                s.log.len(),
+                s.info.best_epoch,
+                start.elapsed().as_secs_f64(),
+                s.log.last().map_or(0.0, |e| e.samples_per_second)
+            );
+            runs.push(run_dir);
+        }
+        let report = evaluate_runs(&prepared_dir, &runs)?;
+        report.write(&dir.join("report"))?;
+        reports.push(report);
+    }
+    let table = table_one(&reports[0], &reports[1]);
+    let mut md = String::new();
+    let _ = writeln!(md, "# Study: Table I on the synthetic corpora\n");
+    let _ = writeln!(
+        md,
+        "**Synthetic data**: GRID-like and SAVEE-like corpora made by `speechface corpus synth`, not the real GRID and SAVEE.\n"
+    );
+    let _ = writeln!(md, "{table}");
+    let _ = writeln!(
+        md,
+        "Settings: preset `{}`, at most {} epochs (patience 5), batch 128, Adam 1e-3, seed {}, test speakers held out.\n",
+        opts.preset, opts.epochs, opts.seed
+    );
+    md.push_str(&log);
+    std::fs::create_dir_all(out)?;
+    std::fs::write(out.join("study.md"), &md)?;
+    std::fs::write(
+        out.join("study.json"),
+        serde_json::to_string_pretty(&reports)?,
+    )?;
+    Ok(table)
+}

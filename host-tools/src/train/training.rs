@@ -1,0 +1,431 @@
+//! `speechface train`: Adam, mini-batches, MSE on the windowed PCA targets, validation on the
+//! held-out speakers every epoch, early stopping, the best epoch checkpointed, resumable.
+//!
+//! A run folder holds `run.json` (model configuration and training settings), `pipeline.json`
+//! (a copy of the prepared data's), `best.bpk` (burnpack weights of the best epoch), `last.bpk`,
+//! `optim.bpk` and `state.json` (to resume), `log.json` (every epoch) and `loss.png`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::prelude::*;
+use burn::store::ModuleRecord;
+use serde::{Deserialize, Serialize};
+
+use super::data::{batch, dims};
+use super::model::{Arch, ModelConfig, Net, Sizes};
+use crate::prepare::{Part, Prepared};
+use crate::synth::rng::Rng;
+
+/// Where tensors live.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum DeviceChoice {
+    /// burn's pure-Rust CPU backend (`flex`), the default.
+    Flex,
+    /// wgpu (Vulkan, Metal, DX12); needs the `wgpu` cargo feature.
+    Wgpu,
+    /// CUDA; needs the `cuda` cargo feature.
+    Cuda,
+}
+
+impl DeviceChoice {
+    /// The burn device, or why it is not available in this build.
+    pub fn device(self) -> Result<Device, TrainError> {
+        match self {
+            DeviceChoice::Flex => Ok(Device::flex()),
+            #[cfg(feature = "wgpu")]
+            DeviceChoice::Wgpu => Ok(Device::wgpu(Default::default())),
+            #[cfg(not(feature = "wgpu"))]
+            DeviceChoice::Wgpu => Err(TrainError::Device(
+                "this build has no wgpu backend: rebuild with `--features wgpu`".into(),
+            )),
+            #[cfg(feature = "cuda")]
+            DeviceChoice::Cuda => Ok(Device::cuda(0)),
+            #[cfg(not(feature = "cuda"))]
+            DeviceChoice::Cuda => Err(TrainError::Device(
+                "this build has no CUDA backend: rebuild with `--features cuda`".into(),
+            )),
+        }
+    }
+}
+
+/// Training settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TrainOptions {
+    /// Inputs used.
+    pub arch: Arch,
+    /// Layer sizes.
+    pub sizes: Sizes,
+    /// Most epochs.
+    pub epochs: usize,
+    /// Stop after this many epochs without a better validation loss.
+    pub patience: usize,
+    /// Mini-batch size.
+    pub batch: usize,
+    /// Adam learning rate.
+    pub learning_rate: f64,
+    /// Seed of initialisation, dropout and shuffling.
+    pub seed: u64,
+    /// Training frames drawn per epoch (all when `None`).
+    pub samples_per_epoch: Option<usize>,
+    /// Validation frames used (all when `None`; an evenly spaced subset otherwise).
+    pub val_samples: Option<usize>,
+    /// Where to train.
+    pub device: DeviceChoice,
+}
+
+impl TrainOptions {
+    /// The paper's settings for `arch` and `sizes`: Adam at 1e-3, batches of 128, up to 50
+    /// epochs, patience 5.
+    pub fn new(arch: Arch, sizes: Sizes) -> TrainOptions {
+        TrainOptions {
+            arch,
+            sizes,
+            epochs: 50,
+            patience: 5,
+            batch: 128,
+            learning_rate: 1e-3,
+            seed: 1,
+            samples_per_epoch: None,
+            val_samples: None,
+            device: DeviceChoice::Flex,
+        }
+    }
+}
+
+/// `run.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunInfo {
+    /// Always `speechface-run`.
+    pub format: String,
+    /// Network.
+    pub model: ModelConfig,
+    /// Settings.
+    pub options: TrainOptions,
+    /// Prepared data trained on.
+    pub prepared: PathBuf,
+    /// Best epoch (1-based) so far.
+    pub best_epoch: usize,
+    /// Its validation MSE (PCA units, per parameter).
+    pub best_val_mse: f64,
+}
+
+/// One epoch in `log.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpochLog {
+    /// 1-based.
+    pub epoch: usize,
+    /// Mean training MSE over the epoch (PCA units, per parameter; dropout active).
+    pub train_mse: f64,
+    /// Validation MSE (PCA units, per parameter).
+    pub val_mse: f64,
+    /// Seconds the epoch took (training and validation).
+    pub seconds: f64,
+    /// Training samples per second.
+    pub samples_per_second: f64,
+}
+
+/// `state.json`: where a resumed run continues.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct State {
+    epochs_done: usize,
+    best_epoch: usize,
+    best_val_mse: f64,
+    since_best: usize,
+    log: Vec<EpochLog>,
+}
+
+/// An error of training.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum TrainError {
+    /// The device is not available.
+    #[error("{0}")]
+    Device(String),
+    /// The configuration does not fit the data.
+    #[error("{0}")]
+    Config(String),
+    /// A file could not be read or written.
+    #[error("{}: {message}", path.display())]
+    File {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The prepared data could not be read.
+    #[error(transparent)]
+    Corpus(#[from] crate::corpus::CorpusError),
+    /// A plot could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+}
+
+fn file_err(path: &Path) -> impl Fn(String) -> TrainError + '_ {
+    move |message| TrainError::File {
+        path: path.to_owned(),
+        message,
+    }
+}
+
+fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), TrainError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| file_err(path)(e.to_string()))?;
+    std::fs::write(path, text).map_err(|e| file_err(path)(e.to_string()))
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T, TrainError> {
+    let text = std::fs::read_to_string(path).map_err(|e| file_err(path)(e.to_string()))?;
+    serde_json::from_str(&text)
+        .map_err(|e| file_err(path)(format!("not a speechface run file ({e})")))
+}
+
+/// The model configuration for `prepared` with `arch` and `sizes`.
+pub fn model_config(
+    prepared: &Prepared,
+    arch: Arch,
+    sizes: Sizes,
+) -> Result<ModelConfig, TrainError> {
+    let (phones_in, audio_channels, bands, output) = dims(prepared);
+    // Scale the targets to unit RMS over the training frames; the output layer learns that scale.
+    let k = prepared.pipeline.shape.k();
+    let (mut s2, mut n) = (0.0f64, 0usize);
+    for (u, v) in prepared.samples(Part::Train) {
+        for &t in &prepared.data.utterances[u].targets[v * k..(v + 1) * k] {
+            s2 += f64::from(t) * f64::from(t);
+            n += 1;
+        }
+    }
+    let target_scale = ((s2 / n.max(1) as f64).sqrt() as f32).max(1e-3);
+    let config = ModelConfig {
+        arch,
+        sizes,
+        phones_in,
+        audio_channels,
+        bands,
+        output,
+        target_scale,
+    };
+    config.hidden_width().map_err(TrainError::Config)?;
+    Ok(config)
+}
+
+/// Saves a network's weights.
+pub fn save_weights(net: &Net, path: &Path) -> Result<(), TrainError> {
+    net.clone()
+        .into_record()
+        .save(path)
+        .map_err(|e| file_err(path)(e.to_string()))
+}
+
+/// Loads weights into a freshly built network.
+pub fn load_weights(config: &ModelConfig, device: &Device, path: &Path) -> Result<Net, TrainError> {
+    let net = config.init(device).map_err(TrainError::Config)?;
+    let record = ModuleRecord::load(path)
+        .map_err(|e| file_err(path)(format!("cannot read the checkpoint ({e})")))?;
+    net.try_load_record(record).map_err(|e| {
+        file_err(path)(format!(
+            "checkpoint does not fit the model in run.json ({e})"
+        ))
+    })
+}
+
+/// Mean squared error (PCA units, per parameter) of `net` on `samples`.
+pub fn mse(
+    net: &Net,
+    prepared: &Prepared,
+    config: &ModelConfig,
+    samples: &[(usize, usize)],
+    device: &Device,
+) -> f64 {
+    let net = net.valid();
+    let device = device.clone().inner();
+    let (mut sum, mut n) = (0.0f64, 0usize);
+    for chunk in samples.chunks(512) {
+        let b = batch(prepared, config, chunk, &device);
+        let err: f32 = net
+            .forward(b.phones, b.audio)
+            .sub(b.targets)
+            .powi_scalar(2)
+            .sum()
+            .into_scalar();
+        sum += f64::from(err);
+        n += chunk.len() * config.output;
+    }
+    sum / n.max(1) as f64 * f64::from(config.target_scale).powi(2)
+}
+
+/// What a training run did.
+#[derive(Debug, Clone)]
+pub struct TrainSummary {
+    /// `run.json`.
+    pub info: RunInfo,
+    /// Every epoch.
+    pub log: Vec<EpochLog>,
+    /// Whether training stopped early.
+    pub stopped_early: bool,
+}
+
+/// Trains on the prepared folder `prepared_dir` into `run_dir`; continues a run there when
+/// `resume` is set and it has one.
+pub fn train(
+    prepared_dir: &Path,
+    run_dir: &Path,
+    opts: &TrainOptions,
+    resume: bool,
+    progress: bool,
+) -> Result<TrainSummary, TrainError> {
+    let prepared = Prepared::read(prepared_dir)?;
+    std::fs::create_dir_all(run_dir).map_err(|e| file_err(run_dir)(e.to_string()))?;
+    let base = opts.device.device()?;
+    let device = base.clone().autodiff();
+    let config = model_config(&prepared, opts.arch, opts.sizes.clone())?;
+    let state_path = run_dir.join("state.json");
+    let resuming = resume && state_path.is_file();
+    let mut state = State {
+        epochs_done: 0,
+        best_epoch: 0,
+        best_val_mse: f64::INFINITY,
+        since_best: 0,
+        log: Vec::new(),
+    };
+    base.seed(opts.seed);
+    let mut net = config.init(&device).map_err(TrainError::Config)?;
+    let mut optim = AdamConfig::new().init();
+    if resuming {
+        let info: RunInfo = read_json(&run_dir.join("run.json"))?;
+        if info.model != config || info.options.arch != opts.arch {
+            return Err(TrainError::Config(format!(
+                "{} holds a different run (arch {}, preset {}); resume it with the same settings or use another --out",
+                run_dir.display(),
+                info.options.arch.name(),
+                info.options.sizes.name
+            )));
+        }
+        state = read_json(&state_path)?;
+        net = load_weights(&config, &device, &run_dir.join("last.bpk"))?;
+        let op = run_dir.join("optim.bpk");
+        optim = optim
+            .load(&op)
+            .map_err(|e| file_err(&op)(format!("cannot read the optimizer state ({e})")))?;
+    }
+    std::fs::copy(
+        prepared_dir.join("pipeline.json"),
+        run_dir.join("pipeline.json"),
+    )
+    .map_err(|e| file_err(run_dir)(e.to_string()))?;
+
+    let mut train_samples = prepared.samples(Part::Train);
+    let mut val_samples = prepared.samples(Part::Val);
+    if val_samples.is_empty() {
+        return Err(TrainError::Config("the prepared data has no validation speakers: prepare it with --val-speakers 1 or more".into()));
+    }
+    if let Some(n) = opts.val_samples {
+        let step = (val_samples.len() / n.max(1)).max(1);
+        val_samples = val_samples.into_iter().step_by(step).take(n).collect();
+    }
+    let per_epoch = opts
+        .samples_per_epoch
+        .unwrap_or(train_samples.len())
+        .min(train_samples.len());
+    let steps = per_epoch.div_ceil(opts.batch.max(1));
+    let bar = crate::progress::bar(
+        (opts.epochs.saturating_sub(state.epochs_done) * steps) as u64,
+        "training",
+        progress,
+    );
+    let root = Rng::new(opts.seed);
+    let mut stopped_early = false;
+    let mut info = RunInfo {
+        format: "speechface-run".into(),
+        model: config.clone(),
+        options: opts.clone(),
+        prepared: std::path::absolute(prepared_dir).unwrap_or_else(|_| prepared_dir.to_owned()),
+        best_epoch: state.best_epoch,
+        best_val_mse: state.best_val_mse,
+    };
+    for epoch in state.epochs_done..opts.epochs {
+        if state.since_best >= opts.patience && epoch > 0 {
+            stopped_early = true;
+            break;
+        }
+        let start = Instant::now();
+        // Reseeding per epoch makes a resumed run continue exactly as an uninterrupted one.
+        base.seed(opts.seed.wrapping_add(1 + epoch as u64));
+        let mut rng = root.fork(epoch as u64);
+        train_samples.sort_unstable();
+        for i in (1..train_samples.len()).rev() {
+            train_samples.swap(i, rng.below(i + 1));
+        }
+        let (mut sum, mut count) = (0.0f64, 0usize);
+        for (s, chunk) in train_samples[..per_epoch]
+            .chunks(opts.batch.max(1))
+            .enumerate()
+        {
+            let b = batch(&prepared, &config, chunk, &device);
+            let loss = net
+                .forward(b.phones, b.audio)
+                .sub(b.targets)
+                .powi_scalar(2)
+                .mean();
+            let value: f32 = loss.clone().into_scalar();
+            let grads = GradientsParams::from_grads(loss.backward(), &net);
+            net = optim.step(opts.learning_rate, net, grads);
+            sum += f64::from(value) * chunk.len() as f64;
+            count += chunk.len();
+            bar.inc(1);
+            if s % 8 == 0 {
+                let scale = f64::from(config.target_scale).powi(2);
+                bar.set_message(format!(
+                    "epoch {} mse {:.3}",
+                    epoch + 1,
+                    sum / count as f64 * scale
+                ));
+            }
+        }
+        let train_mse = sum / count.max(1) as f64 * f64::from(config.target_scale).powi(2);
+        let val_mse = mse(&net, &prepared, &config, &val_samples, &base);
+        let seconds = start.elapsed().as_secs_f64();
+        state.log.push(EpochLog {
+            epoch: epoch + 1,
+            train_mse,
+            val_mse,
+            seconds,
+            samples_per_second: count as f64 / seconds.max(1e-9),
+        });
+        state.epochs_done = epoch + 1;
+        if val_mse < state.best_val_mse {
+            state.best_val_mse = val_mse;
+            state.best_epoch = epoch + 1;
+            state.since_best = 0;
+            save_weights(&net, &run_dir.join("best.bpk"))?;
+        } else {
+            state.since_best += 1;
+        }
+        save_weights(&net, &run_dir.join("last.bpk"))?;
+        let op = run_dir.join("optim.bpk");
+        optim.save(&op).map_err(|e| file_err(&op)(e.to_string()))?;
+        info.best_epoch = state.best_epoch;
+        info.best_val_mse = state.best_val_mse;
+        write_json(&run_dir.join("run.json"), &info)?;
+        write_json(&run_dir.join("log.json"), &state.log)?;
+        write_json(&state_path, &state)?;
+        crate::plot::loss_curve(
+            &state
+                .log
+                .iter()
+                .map(|e| (e.epoch, e.train_mse, e.val_mse))
+                .collect::<Vec<_>>(),
+            &format!("{} / {}", opts.arch.name(), opts.sizes.name),
+            &run_dir.join("loss.png"),
+        )?;
+    }
+    bar.finish_and_clear();
+    Ok(TrainSummary {
+        info,
+        log: state.log,
+        stopped_early,
+    })
+}

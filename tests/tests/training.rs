@@ -1,0 +1,159 @@
+//! Training with burn (feature `train`): both branches learn, a tiny model overfits a tiny
+//! corpus, checkpoints reload to identical outputs, runs are reproducible and resumable.
+#![cfg(feature = "train")]
+
+use burn::prelude::*;
+use speechface_host::corpus::import::{Format, ImportOptions, import};
+use speechface_host::prepare::{Part, PrepareOptions, Prepared, prepare};
+use speechface_host::train::data::batch;
+use speechface_host::train::inference::Run;
+use speechface_host::train::model::{Arch, Sizes};
+use speechface_host::train::training::{DeviceChoice, TrainOptions, model_config, train};
+use speechface_tests::fixtures::{self, tempdir};
+
+fn fixture(name: &str) -> std::path::PathBuf {
+    let src = tempdir(&format!("{name}-src"));
+    fixtures::grid_corpus(&src);
+    let corpus = tempdir(&format!("{name}-corpus"));
+    import(
+        &src,
+        Format::Grid,
+        &ImportOptions::new(Format::Grid),
+        &corpus,
+    )
+    .unwrap();
+    let out = tempdir(&format!("{name}-prep"));
+    prepare(
+        &corpus,
+        &out,
+        &PrepareOptions {
+            val_speakers: Some(1),
+            test_speakers: Some(0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    out
+}
+
+fn small() -> Sizes {
+    let mut s = Sizes::tiny();
+    s.text_hidden = vec![32, 32];
+    s.speech_hidden = vec![32];
+    s.conv[0].filters = 8;
+    s.conv[1].filters = 8;
+    s.dropout = 0.0;
+    s
+}
+
+#[test]
+fn gradients_reach_both_branches_of_the_multimodal_net() {
+    let prep = fixture("grad");
+    let p = Prepared::read(&prep).unwrap();
+    let config = model_config(&p, Arch::Multimodal, small()).unwrap();
+    let device = Device::flex().autodiff();
+    device.seed(3);
+    let net = config.init(&device).unwrap();
+    let samples: Vec<_> = p.samples(Part::Train).into_iter().take(16).collect();
+    let b = batch(&p, &config, &samples, &device);
+    let loss = net
+        .forward(b.phones, b.audio)
+        .sub(b.targets)
+        .powi_scalar(2)
+        .mean();
+    let grads = loss.backward();
+    let norm = |t: Option<Tensor<2>>| -> f32 { t.expect("a gradient").abs().sum().into_scalar() };
+    let text_w = net.text.as_ref().unwrap().layers[0]
+        .weight
+        .val()
+        .grad(&grads);
+    let speech_w = net.speech.as_ref().unwrap().layers[0]
+        .weight
+        .val()
+        .grad(&grads);
+    assert!(norm(text_w) > 0.0, "text branch receives gradient");
+    assert!(norm(speech_w) > 0.0, "speech branch receives gradient");
+    let conv: Tensor<3> = net.speech.as_ref().unwrap().conv1.weight.val();
+    let g: f32 = conv
+        .grad(&grads)
+        .expect("conv gradient")
+        .abs()
+        .sum()
+        .into_scalar();
+    assert!(g > 0.0, "through the convolutions too");
+}
+
+fn opts(arch: Arch, epochs: usize) -> TrainOptions {
+    let mut o = TrainOptions::new(arch, small());
+    o.epochs = epochs;
+    o.patience = 1000;
+    o.batch = 16;
+    o.learning_rate = 3e-3;
+    o.seed = 5;
+    o.device = DeviceChoice::Flex;
+    o
+}
+
+#[test]
+fn a_tiny_model_overfits_a_tiny_corpus() {
+    let prep = fixture("overfit");
+    let run = tempdir("overfit-run");
+    let s = train(&prep, &run, &opts(Arch::Multimodal, 200), false, false).unwrap();
+    let first = s.log[0].train_mse;
+    let last = s.log.last().unwrap().train_mse;
+    assert!(last < 0.1 * first, "training MSE {first} → {last}");
+    for f in [
+        "run.json",
+        "best.bpk",
+        "last.bpk",
+        "optim.bpk",
+        "log.json",
+        "loss.png",
+        "pipeline.json",
+    ] {
+        assert!(run.join(f).is_file(), "{f}");
+    }
+}
+
+#[test]
+fn checkpoints_reload_to_identical_outputs_and_runs_reproduce_and_resume() {
+    let prep = fixture("reload");
+    let p = Prepared::read(&prep).unwrap();
+    let a = tempdir("reload-a");
+    let b = tempdir("reload-b");
+    let c = tempdir("reload-c");
+    let sa = train(&prep, &a, &opts(Arch::Speech, 3), false, false).unwrap();
+    let sb = train(&prep, &b, &opts(Arch::Speech, 3), false, false).unwrap();
+    assert_eq!(
+        sa.log.iter().map(|e| e.train_mse).collect::<Vec<_>>(),
+        sb.log.iter().map(|e| e.train_mse).collect::<Vec<_>>(),
+        "same seed, same run"
+    );
+    // 2 epochs, then resume to 3: the same as 3 in one go.
+    train(&prep, &c, &opts(Arch::Speech, 2), false, false).unwrap();
+    let sc = train(&prep, &c, &opts(Arch::Speech, 3), true, false).unwrap();
+    assert_eq!(sc.log.len(), 3);
+    assert_eq!(
+        sc.log.iter().map(|e| e.val_mse).collect::<Vec<_>>(),
+        sa.log.iter().map(|e| e.val_mse).collect::<Vec<_>>(),
+        "resumed = uninterrupted"
+    );
+
+    let samples = p.samples(Part::Val);
+    let r1 = Run::load(&a, DeviceChoice::Flex).unwrap();
+    let r2 = Run::load(&b, DeviceChoice::Flex).unwrap();
+    let y1 = r1.predict(&p, &samples);
+    let y2 = r2.predict(&p, &samples);
+    assert_eq!(y1.len(), samples.len() * r1.config().output);
+    assert!(
+        y1.iter().zip(&y2).all(|(x, y)| x.to_bits() == y.to_bits()),
+        "reloaded checkpoints agree bit for bit"
+    );
+    // And the best epoch's validation MSE is what the reloaded network gives.
+    let mse = speechface_host::train::training::mse(&r1.net, &p, r1.config(), &samples, &r1.device);
+    assert!(
+        (mse - sa.info.best_val_mse).abs() <= 1e-6 * mse.max(1.0),
+        "{mse} vs {}",
+        sa.info.best_val_mse
+    );
+}
