@@ -213,6 +213,10 @@ enum CorpusCommand {
         /// Cap on the number of shape components.
         #[arg(long, default_value_t = 40)]
         max_components: usize,
+        /// Keep each speaker's face proportions in the targets (by default each speaker's mean
+        /// face is moved onto the training mean, so models learn articulation).
+        #[arg(long)]
+        no_speaker_norm: bool,
         /// Output folder.
         #[arg(long)]
         out: PathBuf,
@@ -485,6 +489,7 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             test_speakers,
             variance,
             max_components,
+            no_speaker_norm,
             out,
         } => {
             use speechface_host::prepare::{Part, PrepareOptions, Windows, prepare};
@@ -500,6 +505,7 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
                 test_speakers,
                 variance,
                 max_components,
+                speaker_norm: !no_speaker_norm,
                 progress: true,
             };
             let p = prepare(&dir, &out, &opts)?;

@@ -168,6 +168,9 @@ pub struct Pipeline {
     pub shape: ShapeModel,
     /// Speaker split.
     pub split: Split,
+    /// Whether each speaker's mean face was moved onto the training mean (see
+    /// [`PrepareOptions::speaker_norm`]).
+    pub speaker_normalised: bool,
     /// Where the data came from.
     pub corpus: String,
 }
@@ -232,6 +235,10 @@ pub struct PrepareOptions {
     pub variance: f64,
     /// At most this many components.
     pub max_components: usize,
+    /// Move each speaker's mean face onto the training mean before PCA (the default): models
+    /// then predict articulation, which transfers to unseen speakers, not face proportions,
+    /// which does not.
+    pub speaker_norm: bool,
     /// Progress bar.
     pub progress: bool,
 }
@@ -245,6 +252,7 @@ impl Default for PrepareOptions {
             test_speakers: None,
             variance: 0.98,
             max_components: 40,
+            speaker_norm: true,
             progress: false,
         }
     }
@@ -377,8 +385,56 @@ pub fn prepare(
     if count == 0 || train_shapes.len() < 2 {
         return Err(bad(corpus_dir, "the training split has no usable frames"));
     }
-    let shape = ShapeModel::fit(&train_shapes, opts.variance, opts.max_components)
-        .ok_or_else(|| bad(corpus_dir, "the training shapes are degenerate"))?;
+    let degenerate = || bad(corpus_dir, "the training shapes are degenerate");
+    let frame = ShapeModel::frame(&train_shapes).ok_or_else(degenerate)?;
+    // Every frame in shape space; with speaker normalisation, each speaker's mean face is moved
+    // onto the training speakers' mean, so targets hold articulation, not face proportions.
+    let mut vectors: Vec<Vec<Option<[f64; DIM]>>> = Vec::with_capacity(loaded.len());
+    for (utt, _, _, t, _) in &loaded {
+        let mut v = vec![None; *t];
+        for piece in utt.pieces() {
+            let range = piece.start.min(*t)..piece.end.min(*t);
+            for (slot, lm) in v[range.clone()].iter_mut().zip(&utt.landmarks[range]) {
+                *slot = lm.as_ref().and_then(|lm| frame.to_shape_space(lm));
+            }
+        }
+        vectors.push(v);
+    }
+    if opts.speaker_norm {
+        let mut sums: std::collections::BTreeMap<&str, ([f64; DIM], usize)> = Default::default();
+        let (mut global, mut gn) = ([0.0; DIM], 0usize);
+        for ((utt, _, _, _, part), vs) in loaded.iter().zip(&vectors) {
+            let entry = sums
+                .entry(utt.entry.speaker.as_str())
+                .or_insert(([0.0; DIM], 0));
+            for x in vs.iter().flatten() {
+                entry.0.iter_mut().zip(x).for_each(|(a, b)| *a += b);
+                entry.1 += 1;
+                if *part == Part::Train {
+                    global.iter_mut().zip(x).for_each(|(a, b)| *a += b);
+                    gn += 1;
+                }
+            }
+        }
+        global.iter_mut().for_each(|a| *a /= gn.max(1) as f64);
+        for ((utt, _, _, _, _), vs) in loaded.iter().zip(vectors.iter_mut()) {
+            let (sum, n) = sums[utt.entry.speaker.as_str()];
+            for x in vs.iter_mut().flatten() {
+                for c in 0..DIM {
+                    x[c] += global[c] - sum[c] / n.max(1) as f64;
+                }
+            }
+        }
+    }
+    let train_vectors: Vec<[f64; DIM]> = loaded
+        .iter()
+        .zip(&vectors)
+        .filter(|((_, _, _, _, part), _)| *part == Part::Train)
+        .flat_map(|(_, vs)| vs.iter().flatten().copied())
+        .collect();
+    let shape = frame
+        .with_pca(&train_vectors, opts.variance, opts.max_components)
+        .ok_or_else(degenerate)?;
     let mean: Vec<f32> = sum.iter().map(|s| (s / count as f64) as f32).collect();
     let std: Vec<f32> = sum2
         .iter()
@@ -392,7 +448,7 @@ pub fn prepare(
     // Pass 2: z-score, targets, shapes.
     let k = shape.k();
     let mut utterances = Vec::new();
-    for (utt, feats, phones, t, part) in loaded {
+    for ((utt, feats, phones, t, part), vs) in loaded.into_iter().zip(vectors) {
         let mut mfsc = Vec::with_capacity(t * r * bands);
         for j in 0..t * r {
             let frame = feats.frame(j.min(feats.frames() - 1));
@@ -413,10 +469,7 @@ pub fn prepare(
                 continue;
             }
             for v in a..b {
-                let Some(lm) = &utt.landmarks[v] else {
-                    continue;
-                };
-                let Some(x) = shape.to_shape_space(lm) else {
+                let Some(x) = vs[v] else {
                     continue;
                 };
                 for (o, &p) in targets[v * k..(v + 1) * k]
@@ -454,6 +507,7 @@ pub fn prepare(
         landmarks: LANDMARK_COUNT,
         shape,
         split,
+        speaker_normalised: opts.speaker_norm,
         corpus: format!(
             "{} ({} utterances, {})",
             corpus_dir.display(),
@@ -657,6 +711,7 @@ mod tests {
                     val: vec![],
                     test: vec![],
                 },
+                speaker_normalised: true,
                 corpus: "toy".into(),
             },
             data: PreparedData {

@@ -213,13 +213,30 @@ impl ShapeModel {
     /// Fits GPA + PCA to `shapes`, keeping the fewest components that explain `fraction` of the
     /// variance, at most `max_components`. `None` when there are fewer than two usable shapes.
     pub fn fit(shapes: &[Shape], fraction: f64, max_components: usize) -> Option<ShapeModel> {
+        let frame = ShapeModel::frame(shapes)?;
+        let vectors: Vec<[f64; DIM]> = shapes
+            .iter()
+            .filter_map(|s| frame.to_shape_space(s))
+            .collect();
+        frame.with_pca(&vectors, fraction, max_components)
+    }
+
+    /// The alignment frame alone (GPA reference, scale, offset; no components): the shape space
+    /// of `shapes`. `None` when there are fewer than two usable shapes.
+    pub fn frame(shapes: &[Shape]) -> Option<ShapeModel> {
         let (aligned_mean, aligned) = procrustes(shapes);
         if aligned.len() < 2 {
             return None;
         }
         // Shape space: the mean's larger bounding-box side becomes 150 px, its box centred.
-        let xs = aligned_mean.iter().step_by(2);
-        let ys = aligned_mean.iter().skip(1).step_by(2);
+        let mut avg = [0.0; DIM];
+        for v in &aligned {
+            for (a, x) in avg.iter_mut().zip(v) {
+                *a += x / aligned.len() as f64;
+            }
+        }
+        let xs = avg.iter().step_by(2);
+        let ys = avg.iter().skip(1).step_by(2);
         let (x0, x1) = xs.fold((f64::MAX, f64::MIN), |(a, b), &x| (a.min(x), b.max(x)));
         let (y0, y1) = ys.fold((f64::MAX, f64::MIN), |(a, b), &y| (a.min(y), b.max(y)));
         let scale = FRAME_PX / (x1 - x0).max(y1 - y0);
@@ -227,16 +244,43 @@ impl ShapeModel {
             FRAME_PX / 2.0 - scale * (x0 + x1) / 2.0,
             FRAME_PX / 2.0 - scale * (y0 + y1) / 2.0,
         ];
-        let to_space = |v: &[f64]| -> Vec<f64> {
-            v.chunks(2)
-                .flat_map(|p| [scale * p[0] + offset[0], scale * p[1] + offset[1]])
-                .collect()
-        };
-        let mean = to_space(&aligned_mean);
-        let n = aligned.len() as f64;
+        let mean = avg
+            .chunks(2)
+            .flat_map(|p| [scale * p[0] + offset[0], scale * p[1] + offset[1]])
+            .collect();
+        Some(ShapeModel {
+            mean,
+            basis: Vec::new(),
+            variances: Vec::new(),
+            total_variance: 0.0,
+            target_fraction: 0.0,
+            components_needed: 0,
+            scale,
+            offset,
+            aligned_mean,
+        })
+    }
+
+    /// This frame with PCA fitted to shape-space `vectors`: their mean, and the fewest components
+    /// that explain `fraction` of their variance, at most `max_components`.
+    pub fn with_pca(
+        mut self,
+        vectors: &[[f64; DIM]],
+        fraction: f64,
+        max_components: usize,
+    ) -> Option<ShapeModel> {
+        if vectors.len() < 2 {
+            return None;
+        }
+        let n = vectors.len() as f64;
+        let mut mean = vec![0.0; DIM];
+        for v in vectors {
+            for (m, x) in mean.iter_mut().zip(v) {
+                *m += x / n;
+            }
+        }
         let mut cov = vec![vec![0.0; DIM]; DIM];
-        for v in &aligned {
-            let x = to_space(v);
+        for x in vectors {
             let d: Vec<f64> = x.iter().zip(&mean).map(|(a, b)| a - b).collect();
             for i in 0..DIM {
                 for j in i..DIM {
@@ -263,17 +307,13 @@ impl ShapeModel {
             }
         }
         let k = needed.min(max_components).max(1);
-        Some(ShapeModel {
-            mean,
-            basis: vectors.into_iter().take(k).collect(),
-            variances: values.into_iter().take(k).collect(),
-            total_variance: total,
-            target_fraction: fraction,
-            components_needed: needed,
-            scale,
-            offset,
-            aligned_mean,
-        })
+        self.mean = mean;
+        self.basis = vectors.into_iter().take(k).collect();
+        self.variances = values.into_iter().take(k).collect();
+        self.total_variance = total;
+        self.target_fraction = fraction;
+        self.components_needed = needed;
+        Some(self)
     }
 
     /// Number of components `k`.
