@@ -108,7 +108,7 @@ pub fn shape_modes(model: &ShapeModel, path: &Path) -> Result<(), PlotError> {
     root.present().map_err(|x| e(x.to_string()))
 }
 
-/// A loss curve like the paper's Fig. 4: training and validation MSE per epoch, log scale.
+/// A loss curve like the paper's Fig. 4: training and validation MSE per epoch.
 /// `epochs` holds `(epoch, train, validation)`.
 pub fn loss_curve(epochs: &[(usize, f64, f64)], title: &str, path: &Path) -> Result<(), PlotError> {
     fonts();
@@ -120,12 +120,8 @@ pub fn loss_curve(epochs: &[(usize, f64, f64)], title: &str, path: &Path) -> Res
         .iter()
         .flat_map(|x| [x.1, x.2])
         .filter(|v| v.is_finite() && *v > 0.0);
-    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
-    let (lo, hi) = if lo > hi {
-        (0.1, 1.0)
-    } else {
-        (lo / 1.3, hi * 1.3)
-    };
+    let hi = values.fold(f64::MIN, f64::max);
+    let hi = if hi > 0.0 { hi * 1.08 } else { 1.0 };
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!("{title}: MSE per epoch (PCA space)"),
@@ -134,12 +130,13 @@ pub fn loss_curve(epochs: &[(usize, f64, f64)], title: &str, path: &Path) -> Res
         .margin(15)
         .x_label_area_size(35)
         .y_label_area_size(60)
-        .build_cartesian_2d(1usize..last, (lo..hi).log_scale())
+        .build_cartesian_2d(1usize..last, 0f64..hi)
         .map_err(|x| e(x.to_string()))?;
     chart
         .configure_mesh()
         .x_desc("epoch")
         .y_desc("MSE (px²)")
+        .y_labels(8)
         .draw()
         .map_err(|x| e(x.to_string()))?;
     chart
@@ -165,4 +162,46 @@ pub fn loss_curve(epochs: &[(usize, f64, f64)], title: &str, path: &Path) -> Res
         .draw()
         .map_err(|x| e(x.to_string()))?;
     root.present().map_err(|x| e(x.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn png_size(path: &Path) -> (u32, u32) {
+        let b = std::fs::read(path).unwrap();
+        assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "a PNG file");
+        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn loss_curves_and_shape_modes_are_drawn() {
+        let dir = std::env::temp_dir().join(format!("speechface-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("loss.png");
+        loss_curve(&[(1, 10.0, 12.0), (2, 5.0, 7.0), (3, 3.0, 6.5)], "test", &p).unwrap();
+        assert_eq!(png_size(&p), (800, 500));
+        let mut mean = vec![0.0; crate::shape::DIM];
+        for (i, m) in mean.iter_mut().enumerate() {
+            *m = 20.0 + (i * 37 % 110) as f64;
+        }
+        let mut b1 = vec![0.0; crate::shape::DIM];
+        b1[1] = 1.0;
+        let model = ShapeModel {
+            mean,
+            basis: vec![b1],
+            variances: vec![4.0],
+            total_variance: 5.0,
+            target_fraction: 0.98,
+            components_needed: 1,
+            scale: 1.0,
+            offset: [0.0; 2],
+            aligned_mean: vec![0.0; crate::shape::DIM],
+        };
+        let p = dir.join("modes.png");
+        shape_modes(&model, &p).unwrap();
+        assert_eq!(png_size(&p), (900, 900));
+        assert!(shape_modes(&model, Path::new("/nonexistent/dir/x.png")).is_err());
+    }
 }
