@@ -58,12 +58,7 @@ pub fn temporal_mean(
         .iter()
         .map(|&(u, v)| {
             let utt = &prepared.data.utterances[u];
-            let [a, b] = utt
-                .pieces
-                .iter()
-                .copied()
-                .find(|&[a, b]| (a..b).contains(&v))
-                .unwrap_or([v, v + 1]);
+            let [a, b] = utt.piece_of(v);
             let mut acc = vec![0.0; k];
             let mut n = 0.0f64;
             for c in v.saturating_sub(h).max(a)..=(v + h).min(b - 1) {

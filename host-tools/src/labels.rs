@@ -230,6 +230,22 @@ fn finish(
 /// Reads an HTK/HTS `.lab` file: `start end label` per line, times in 100 ns units; a
 /// full-context label's phone is the text between `-` and `+`.
 pub fn read_htk_lab(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
+    read_start_end_label(
+        path,
+        1e7,
+        full_context_phone,
+        "expected `start end label` (times in 100 ns units)",
+    )
+}
+
+/// Reads `start end label …` lines (times divided by `units_per_second`; blank and `#` lines
+/// skipped), the phone being `phone_of(label)`.
+fn read_start_end_label(
+    path: &Path,
+    units_per_second: f64,
+    phone_of: fn(&str) -> &str,
+    usage: &str,
+) -> Result<Vec<PhoneSegment>, LabelError> {
     let text = read(path)?;
     let mut segs = Vec::new();
     for (i, raw) in text.lines().enumerate() {
@@ -237,20 +253,15 @@ pub fn read_htk_lab(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
         let fields: Vec<&str> = raw.split_whitespace().collect();
         match fields.as_slice() {
             [] => continue,
+            [first, ..] if first.starts_with('#') => continue,
             [start, end, label, ..] => {
-                let start = number(path, line, start, "start time")? / 1e7;
-                let end = number(path, line, end, "end time")? / 1e7;
-                let phone = full_context_phone(label);
+                let start = number(path, line, start, "start time")? / units_per_second;
+                let end = number(path, line, end, "end time")? / units_per_second;
+                let phone = phone_of(label);
                 let mapped = map_arpabet(phone).ok_or_else(|| unknown(path, line, phone))?;
                 segs.push((line, start, end, mapped));
             }
-            _ => {
-                return Err(err(
-                    path,
-                    line,
-                    "expected `start end label` (times in 100 ns units)",
-                ));
-            }
+            _ => return Err(err(path, line, usage)),
         }
     }
     finish(path, segs)
@@ -266,30 +277,12 @@ fn full_context_phone(label: &str) -> &str {
 
 /// Reads a pocketsphinx-style TSV: `start end PHONE [word …]` per line, times in seconds.
 pub fn read_tsv(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
-    let text = read(path)?;
-    let mut segs = Vec::new();
-    for (i, raw) in text.lines().enumerate() {
-        let line = i + 1;
-        let fields: Vec<&str> = raw.split_whitespace().collect();
-        match fields.as_slice() {
-            [] => continue,
-            [first, ..] if first.starts_with('#') => continue,
-            [start, end, label, ..] => {
-                let start = number(path, line, start, "start time")?;
-                let end = number(path, line, end, "end time")?;
-                let mapped = map_arpabet(label).ok_or_else(|| unknown(path, line, label))?;
-                segs.push((line, start, end, mapped));
-            }
-            _ => {
-                return Err(err(
-                    path,
-                    line,
-                    "expected `start end PHONE [word]` (seconds)",
-                ));
-            }
-        }
-    }
-    finish(path, segs)
+    read_start_end_label(
+        path,
+        1.0,
+        |l| l,
+        "expected `start end PHONE [word]` (seconds)",
+    )
 }
 
 /// Reads Festival's `utt.save.segs` output: a header ending in a `#` line, then `end 100 phone`

@@ -200,6 +200,17 @@ pub struct PreparedUtterance {
     pub pieces: Vec<[usize; 2]>,
 }
 
+impl PreparedUtterance {
+    /// The piece `[start, end)` holding frame `v` (`[v, v + 1]` when none does).
+    pub fn piece_of(&self, v: usize) -> [usize; 2] {
+        self.pieces
+            .iter()
+            .copied()
+            .find(|&[a, b]| (a..b).contains(&v))
+            .unwrap_or([v, v + 1])
+    }
+}
+
 /// `data.bin`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PreparedData {
@@ -639,12 +650,7 @@ impl Prepared {
     pub fn target_window(&self, u: usize, v: usize, out: &mut [f32]) {
         let utt = &self.data.utterances[u];
         let k = self.pipeline.shape.k();
-        let [a, b] = utt
-            .pieces
-            .iter()
-            .copied()
-            .find(|&[a, b]| (a..b).contains(&v))
-            .unwrap_or([v, v + 1]);
+        let [a, b] = utt.piece_of(v);
         let half = self.pipeline.windows.output / 2;
         for (i, row) in out
             .chunks_mut(k)

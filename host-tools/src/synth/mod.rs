@@ -503,7 +503,8 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
         .map(|s| plans.iter().filter(|p| p.speaker == s.name).collect())
         .collect();
     let next = std::sync::atomic::AtomicUsize::new(0);
-    let results: std::sync::Mutex<Vec<Result<(), SynthError>>> = std::sync::Mutex::new(Vec::new());
+    // Seconds of audio each batch wrote, or its error.
+    let results: std::sync::Mutex<Vec<Result<f64, SynthError>>> = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|scope| {
         for _ in 0..opts.jobs.max(1) {
             scope.spawn(|| {
@@ -513,11 +514,13 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
                         break;
                     };
                     let r = run_festival(&tmp, batch).and_then(|()| {
+                        let mut seconds = 0.0;
                         for p in batch {
-                            finish_utterance(out, &tmp, p, &anchor, &ids[i], opts.preset)?;
+                            seconds +=
+                                finish_utterance(out, &tmp, p, &anchor, &ids[i], opts.preset)?;
                             bar.inc(1);
                         }
-                        Ok(())
+                        Ok(seconds)
                     });
                     if let Ok(mut v) = results.lock() {
                         v.push(r);
@@ -527,14 +530,11 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
         }
     });
     bar.finish_and_clear();
+    let mut seconds = 0.0;
     for r in results.into_inner().unwrap_or_default() {
-        r?;
+        seconds += r?;
     }
     let _ = std::fs::remove_dir_all(&tmp);
-    let mut seconds = 0.0;
-    for p in &plans {
-        seconds += wav::read(&audio_path(out, p, opts.preset))?.seconds();
-    }
     let report = SynthReport {
         preset: opts.preset,
         seed: opts.seed,
@@ -633,7 +633,7 @@ fn read_word_ends(path: &Path) -> Result<Vec<f64>, SynthError> {
 }
 
 /// Turns one utterance's Festival output into the layout's files: audio with its loudness
-/// contour, phones, words, landmarks.
+/// contour, phones, words, landmarks. Returns the audio's length in seconds.
 fn finish_utterance(
     out: &Path,
     tmp: &Path,
@@ -641,7 +641,7 @@ fn finish_utterance(
     anchor: &Anchor,
     id: &Identity,
     preset: Preset,
-) -> Result<(), SynthError> {
+) -> Result<f64, SynthError> {
     let stem = tmp_stem(tmp, p);
     let audio = wav::read(&stem.with_extension("wav"))?;
     let phones: Vec<PhoneSegment> = labels::read_festival_segs(&stem.with_extension("segs"))?;
@@ -752,5 +752,5 @@ fn finish_utterance(
         })
         .collect();
     landmarks::write_csv(&lm_path, &track).map_err(io(&lm_path))?;
-    Ok(())
+    Ok(audio.seconds())
 }
