@@ -157,3 +157,52 @@ fn checkpoints_reload_to_identical_outputs_and_runs_reproduce_and_resume() {
         sa.info.best_val_mse
     );
 }
+
+#[test]
+fn the_quick_study_runs_end_to_end() {
+    // synthesise → import → prepare → train the three networks → evaluate, on both presets.
+    let out = tempdir("study-quick");
+    let opts = speechface_host::study::StudyOptions {
+        preset: "tiny".into(),
+        epochs: 2,
+        samples_per_epoch: Some(2048),
+        quick: true,
+        seed: 2,
+        progress: false,
+    };
+    let table = speechface_host::study::run(&out, &opts).unwrap();
+    for arch in ["text", "speech", "multimodal"] {
+        assert!(
+            table.lines().any(|l| l.starts_with(&format!("| {arch} |"))),
+            "{table}"
+        );
+    }
+    for name in ["grid", "savee"] {
+        let text = std::fs::read_to_string(out.join(name).join("report.json")).unwrap();
+        let report: speechface_host::report::Report = serde_json::from_str(&text).unwrap();
+        assert_eq!(report.split, "test");
+        assert_eq!(report.rows.len(), 3);
+        for r in &report.rows {
+            let f = &r.figures;
+            assert!(
+                f.frames > 0
+                    && f.pca_mse.is_finite()
+                    && f.shape_mse.is_finite()
+                    && f.shape_mse > 0.0,
+                "{r:?}"
+            );
+        }
+        assert!(
+            out.join(name)
+                .join("run-multimodal")
+                .join("loss.png")
+                .is_file()
+        );
+        assert!(out.join(name).join("shape_modes.png").is_file());
+    }
+    assert!(
+        std::fs::read_to_string(out.join("study.md"))
+            .unwrap()
+            .contains("Synthetic data")
+    );
+}
