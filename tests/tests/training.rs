@@ -11,6 +11,14 @@ use speechface_host::train::model::{Arch, Sizes};
 use speechface_host::train::training::{DeviceChoice, TrainOptions, model_config, train};
 use speechface_tests::fixtures::{self, tempdir};
 
+/// burn's CPU random generator is process-wide: tests that seed it and draw from it (weight
+/// initialisation, dropout) take turns, as separate `speechface train` processes do.
+static BURN_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn exclusive() -> std::sync::MutexGuard<'static, ()> {
+    BURN_RNG.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn fixture(name: &str) -> std::path::PathBuf {
     let src = tempdir(&format!("{name}-src"));
     fixtures::grid_corpus(&src);
@@ -48,6 +56,7 @@ fn small() -> Sizes {
 
 #[test]
 fn gradients_reach_both_branches_of_the_multimodal_net() {
+    let _turn = exclusive();
     let prep = fixture("grad");
     let p = Prepared::read(&prep).unwrap();
     let config = model_config(&p, Arch::Multimodal, small()).unwrap();
@@ -96,6 +105,7 @@ fn opts(arch: Arch, epochs: usize) -> TrainOptions {
 
 #[test]
 fn a_tiny_model_overfits_a_tiny_corpus() {
+    let _turn = exclusive();
     let prep = fixture("overfit");
     let run = tempdir("overfit-run");
     let s = train(&prep, &run, &opts(Arch::Multimodal, 200), false, false).unwrap();
@@ -117,6 +127,7 @@ fn a_tiny_model_overfits_a_tiny_corpus() {
 
 #[test]
 fn checkpoints_reload_to_identical_outputs_and_runs_reproduce_and_resume() {
+    let _turn = exclusive();
     let prep = fixture("reload");
     let p = Prepared::read(&prep).unwrap();
     let a = tempdir("reload-a");
@@ -160,6 +171,7 @@ fn checkpoints_reload_to_identical_outputs_and_runs_reproduce_and_resume() {
 
 #[test]
 fn the_quick_study_runs_end_to_end() {
+    let _turn = exclusive();
     // synthesise → import → prepare → train the three networks → evaluate, on both presets.
     let out = tempdir("study-quick");
     let opts = speechface_host::study::StudyOptions {
