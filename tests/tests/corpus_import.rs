@@ -132,6 +132,16 @@ fn long_gaps_split_and_bad_pairings_are_refused() {
     let blank: Vec<usize> = (30..50).chain(74..78).collect();
     fixtures::write_dlib_csv(&src.join("arctic_a0009.landmarks.csv"), 78, &blank);
     let out = tempdir("gaps-out");
+    let import_err = || {
+        import(
+            &src,
+            Format::Folder,
+            &ImportOptions::new(Format::Folder),
+            &out,
+        )
+        .unwrap_err()
+        .to_string()
+    };
     let m = import(
         &src,
         Format::Folder,
@@ -152,14 +162,7 @@ fn long_gaps_split_and_bad_pairings_are_refused() {
 
     // Landmarks for 6 s of video against 3.1 s of audio: the wrong frame rate or pairing.
     fixtures::write_dlib_csv(&src.join("arctic_a0009.landmarks.csv"), 150, &[]);
-    let e = import(
-        &src,
-        Format::Folder,
-        &ImportOptions::new(Format::Folder),
-        &out,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = import_err();
     assert!(
         e.contains("arctic_a0009.landmarks.csv") && e.contains("--fps"),
         "{e}"
@@ -180,14 +183,7 @@ fn long_gaps_split_and_bad_pairings_are_refused() {
         })
         .collect();
     std::fs::write(src.join("arctic_a0009.lab"), bad.join("\n")).unwrap();
-    let e = import(
-        &src,
-        Format::Folder,
-        &ImportOptions::new(Format::Folder),
-        &out,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = import_err();
     assert!(
         e.contains("arctic_a0009.lab:5") && e.contains("\"qq\""),
         "{e}"
@@ -200,13 +196,6 @@ fn long_gaps_split_and_bad_pairings_are_refused() {
         src.join("arctic_a0009.lab"),
     )
     .unwrap();
-    let e = import(
-        &src,
-        Format::Folder,
-        &ImportOptions::new(Format::Folder),
-        &out,
-    )
-    .unwrap_err()
-    .to_string();
+    let e = import_err();
     assert!(e.contains("no landmarks found"), "{e}");
 }

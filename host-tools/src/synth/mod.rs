@@ -661,26 +661,21 @@ fn finish_utterance(
             (v * g * 32768.0).clamp(-32767.0, 32767.0) as i16
         })
         .collect();
-    let (wav_path, phone_path, lm_path) = match preset {
-        Preset::Grid => (
-            audio_path(out, p, preset),
-            out.join("phones")
-                .join(&p.speaker)
-                .join(format!("{}.segs", p.name)),
-            out.join("landmarks")
-                .join(&p.speaker)
-                .join(format!("{}.csv", p.name)),
-        ),
-        Preset::Savee => (
-            audio_path(out, p, preset),
-            out.join("Annotation")
-                .join(&p.speaker)
-                .join(format!("{}.segs", p.name)),
-            out.join("landmarks")
-                .join(&p.speaker)
-                .join(format!("{}.csv", p.name)),
-        ),
+    // The layouts differ only in where the phone labels go.
+    let phone_dir = if preset == Preset::Grid {
+        "phones"
+    } else {
+        "Annotation"
     };
+    let wav_path = audio_path(out, p, preset);
+    let phone_path = out
+        .join(phone_dir)
+        .join(&p.speaker)
+        .join(format!("{}.segs", p.name));
+    let lm_path = out
+        .join("landmarks")
+        .join(&p.speaker)
+        .join(format!("{}.csv", p.name));
     for path in [&wav_path, &phone_path, &lm_path] {
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).map_err(io(dir))?;
