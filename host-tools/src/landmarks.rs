@@ -201,53 +201,57 @@ pub fn mend_gaps(
         missing: frames.iter().filter(|f| f.is_none()).count(),
         ..Default::default()
     };
-    let mut i = 0;
-    while i < frames.len() {
-        if frames[i].is_some() {
-            i += 1;
+    for gap in runs(frames, false) {
+        let (start, end) = (gap.start, gap.end);
+        let len = end - start;
+        if start == 0 || end == frames.len() || len > max_gap {
             continue;
         }
-        let start = i;
-        while i < frames.len() && frames[i].is_none() {
-            i += 1;
-        }
-        let len = i - start;
-        if start > 0 && i < frames.len() && len <= max_gap {
-            let (Some(a), Some(b)) = (frames[start - 1], frames[i]) else {
-                continue;
-            };
-            for (k, f) in frames[start..i].iter_mut().enumerate() {
-                let t = (k + 1) as f64 / (len + 1) as f64;
-                let mut s = a;
-                for (p, q) in s.iter_mut().zip(&b) {
-                    p[0] += t * (q[0] - p[0]);
-                    p[1] += t * (q[1] - p[1]);
-                }
-                *f = Some(s);
+        let (Some(a), Some(b)) = (frames[start - 1], frames[end]) else {
+            continue;
+        };
+        for (k, f) in frames[gap].iter_mut().enumerate() {
+            let t = (k + 1) as f64 / (len + 1) as f64;
+            let mut s = a;
+            for (p, q) in s.iter_mut().zip(&b) {
+                p[0] += t * (q[0] - p[0]);
+                p[1] += t * (q[1] - p[1]);
             }
-            report.interpolated += len;
+            *f = Some(s);
         }
+        report.interpolated += len;
     }
     let mut pieces = Vec::new();
-    let mut i = 0;
-    while i < frames.len() {
-        if frames[i].is_none() {
-            i += 1;
-            continue;
-        }
-        let start = i;
-        while i < frames.len() && frames[i].is_some() {
-            i += 1;
-        }
-        if i - start >= min_piece.max(1) {
-            pieces.push(start..i);
+    for piece in runs(frames, true) {
+        if piece.len() >= min_piece.max(1) {
+            pieces.push(piece);
         } else {
-            frames[start..i].iter_mut().for_each(|f| *f = None);
+            frames[piece].iter_mut().for_each(|f| *f = None);
         }
     }
     report.dropped = frames.iter().filter(|f| f.is_none()).count();
     report.pieces = pieces.len();
     (pieces, report)
+}
+
+/// The maximal runs of frames that are present (`present`) or missing (`!present`).
+fn runs(frames: &[Option<Shape>], present: bool) -> Vec<Range<usize>> {
+    let mut out = Vec::new();
+    let mut start = None;
+    for (i, f) in frames.iter().enumerate() {
+        match (f.is_some() == present, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                out.push(s..i);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        out.push(s..frames.len());
+    }
+    out
 }
 
 #[cfg(test)]

@@ -182,3 +182,28 @@ pub fn savee_corpus(root: &Path) {
         std::fs::write(root.join("landmarks/DC").join(format!("{name}.csv")), text).unwrap();
     }
 }
+
+/// The GRID fixture imported and prepared with speaker s2 held out for validation and no test
+/// speakers, in temporary folders named after `name`: returns the prepared folder and its data.
+pub fn prepared_grid(name: &str) -> (PathBuf, speechface_host::prepare::Prepared) {
+    use speechface_host::corpus::import::{Format, ImportOptions, import};
+    use speechface_host::prepare::{PrepareOptions, prepare};
+    let src = tempdir(&format!("{name}-src"));
+    grid_corpus(&src);
+    let corpus = tempdir(&format!("{name}-corpus"));
+    import(
+        &src,
+        Format::Grid,
+        &ImportOptions::new(Format::Grid),
+        &corpus,
+    )
+    .unwrap();
+    let out = tempdir(&format!("{name}-prep"));
+    let opts = PrepareOptions {
+        val_speakers: Some(1),
+        test_speakers: Some(0),
+        ..Default::default()
+    };
+    let prepared = prepare(&corpus, &out, &opts).unwrap();
+    (out, prepared)
+}

@@ -7,23 +7,7 @@ use speechface_tests::fixtures::{self, tempdir};
 
 #[test]
 fn grid_fixture_prepares_with_a_speaker_split() {
-    let src = tempdir("prep-grid-src");
-    fixtures::grid_corpus(&src);
-    let corpus = tempdir("prep-grid-corpus");
-    import(
-        &src,
-        Format::Grid,
-        &ImportOptions::new(Format::Grid),
-        &corpus,
-    )
-    .unwrap();
-    let out = tempdir("prep-grid-out");
-    let opts = PrepareOptions {
-        val_speakers: Some(1),
-        test_speakers: Some(0),
-        ..Default::default()
-    };
-    let p = prepare(&corpus, &out, &opts).unwrap();
+    let (out, p) = fixtures::prepared_grid("prep-grid");
     assert_eq!(
         p,
         Prepared::read(&out).unwrap(),

@@ -1,32 +1,12 @@
 //! Evaluation figures on known predictions give known values.
 
-use speechface_host::corpus::import::{Format, ImportOptions, import};
 use speechface_host::eval::{evaluate, truth_windows};
-use speechface_host::prepare::{Part, PrepareOptions, prepare};
-use speechface_tests::fixtures::{self, tempdir};
+use speechface_host::prepare::Part;
+use speechface_tests::fixtures;
 
 #[test]
 fn perfect_and_offset_predictions_give_their_figures() {
-    let src = tempdir("eval-src");
-    fixtures::grid_corpus(&src);
-    let corpus = tempdir("eval-corpus");
-    import(
-        &src,
-        Format::Grid,
-        &ImportOptions::new(Format::Grid),
-        &corpus,
-    )
-    .unwrap();
-    let p = prepare(
-        &corpus,
-        &tempdir("eval-prep"),
-        &PrepareOptions {
-            val_speakers: Some(1),
-            test_speakers: Some(0),
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let (_, p) = fixtures::prepared_grid("eval");
     let k = p.pipeline.shape.k();
 
     let perfect = evaluate(&p, Part::Val, |s| truth_windows(&p, s));

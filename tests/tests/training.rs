@@ -3,8 +3,7 @@
 #![cfg(feature = "train")]
 
 use burn::prelude::*;
-use speechface_host::corpus::import::{Format, ImportOptions, import};
-use speechface_host::prepare::{Part, PrepareOptions, Prepared, prepare};
+use speechface_host::prepare::{Part, Prepared};
 use speechface_host::train::data::batch;
 use speechface_host::train::inference::Run;
 use speechface_host::train::model::{Arch, Sizes};
@@ -20,28 +19,7 @@ fn exclusive() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn fixture(name: &str) -> std::path::PathBuf {
-    let src = tempdir(&format!("{name}-src"));
-    fixtures::grid_corpus(&src);
-    let corpus = tempdir(&format!("{name}-corpus"));
-    import(
-        &src,
-        Format::Grid,
-        &ImportOptions::new(Format::Grid),
-        &corpus,
-    )
-    .unwrap();
-    let out = tempdir(&format!("{name}-prep"));
-    prepare(
-        &corpus,
-        &out,
-        &PrepareOptions {
-            val_speakers: Some(1),
-            test_speakers: Some(0),
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    out
+    fixtures::prepared_grid(name).0
 }
 
 fn small() -> Sizes {
