@@ -55,6 +55,82 @@ pub enum Error {
     },
     /// There were no samples to analyse.
     EmptyInput,
+    /// The model file does not start with the magic bytes `SFMD`.
+    ModelBadMagic,
+    /// The model file's format version is not the one this runtime reads.
+    ModelVersion {
+        /// Version in the file.
+        found: u16,
+        /// Version this runtime reads.
+        supported: u16,
+    },
+    /// The model file is shorter than its header says.
+    ModelTruncated {
+        /// Bytes the header announces.
+        expected: u32,
+        /// Bytes there are.
+        actual: u32,
+    },
+    /// The payload's CRC-32 is not the one stored in the header.
+    ModelChecksum {
+        /// CRC-32 in the header.
+        stored: u32,
+        /// CRC-32 of the payload.
+        computed: u32,
+    },
+    /// The payload does not decode as a model.
+    ModelCorrupt,
+    /// The model decodes but its parts do not fit together.
+    ModelInconsistent {
+        /// What does not fit.
+        what: &'static str,
+    },
+    /// The model uses a layer or activation this runtime does not implement.
+    UnsupportedOperator {
+        /// Which.
+        what: &'static str,
+    },
+    /// The model's sizes are outside what this runtime supports.
+    UnsupportedPreset {
+        /// Which size.
+        what: &'static str,
+    },
+    /// A caller-provided buffer is too small.
+    BufferTooSmall {
+        /// Units needed (bytes for model files, `u32` words for scratch and workspaces).
+        needed: u32,
+        /// Units given.
+        actual: u32,
+    },
+    /// An input has the wrong length for the model.
+    InputMismatch {
+        /// Which input.
+        what: &'static str,
+        /// Length the model needs.
+        expected: u32,
+        /// Length given.
+        actual: u32,
+    },
+    /// A phone index is not one of the 41 symbols.
+    UnknownPhone {
+        /// The index.
+        index: u8,
+    },
+    /// The forward pass asked for is not the model's precision (int8 vs f32).
+    WrongPrecision,
+    /// A phone event starts before the previous one.
+    PhoneOutOfOrder,
+    /// A phone event arrived after the animator had already used the frames it covers.
+    PhoneTooLate {
+        /// First video frame the event covers.
+        frame: u64,
+        /// First video frame whose phone is still open.
+        open_from: u64,
+    },
+    /// More phone events are waiting than the animator's queue holds.
+    PhoneQueueFull,
+    /// A time is negative or not finite.
+    InvalidTime,
 }
 
 impl fmt::Display for Error {
@@ -108,6 +184,67 @@ impl fmt::Display for Error {
                  (half the sample rate)"
             ),
             Error::EmptyInput => f.write_str("no audio samples to analyse"),
+            Error::ModelBadMagic => f.write_str(
+                "not a speechface model (no `SFMD` magic): convert one with `speechface convert`",
+            ),
+            Error::ModelVersion { found, supported } => write!(
+                f,
+                "model format version {found}, but this runtime reads version {supported}: \
+                 convert the model again with the matching `speechface convert`"
+            ),
+            Error::ModelTruncated { expected, actual } => write!(
+                f,
+                "model file truncated: {actual} bytes of {expected}; copy or flash it again"
+            ),
+            Error::ModelChecksum { stored, computed } => write!(
+                f,
+                "model checksum mismatch (stored {stored:#010x}, computed {computed:#010x}): the \
+                 file is damaged; copy or flash it again"
+            ),
+            Error::ModelCorrupt => f.write_str(
+                "model payload does not decode: the file is damaged or was not written by \
+                 `speechface convert`",
+            ),
+            Error::ModelInconsistent { what } => write!(
+                f,
+                "model is inconsistent ({what}); convert it again with `speechface convert`"
+            ),
+            Error::UnsupportedOperator { what } => {
+                write!(f, "model uses an operator this runtime lacks: {what}")
+            }
+            Error::UnsupportedPreset { what } => {
+                write!(f, "model size not supported by this runtime: {what}")
+            }
+            Error::BufferTooSmall { needed, actual } => write!(
+                f,
+                "buffer too small: {needed} needed, {actual} given (see the function's docs for \
+                 the unit)"
+            ),
+            Error::InputMismatch {
+                what,
+                expected,
+                actual,
+            } => write!(f, "{what}: the model needs {expected}, got {actual}"),
+            Error::UnknownPhone { index } => write!(
+                f,
+                "phone index {index} is not one of the 41 symbols (0..=40, see `phones`)"
+            ),
+            Error::WrongPrecision => f.write_str(
+                "this forward pass does not match the model's precision: use forward_i8 for int8 \
+                 models and forward_f32 for f32 models",
+            ),
+            Error::PhoneOutOfOrder => {
+                f.write_str("phone events must be pushed in order of their start times")
+            }
+            Error::PhoneTooLate { frame, open_from } => write!(
+                f,
+                "phone event for video frame {frame} arrived after frames up to {open_from} were \
+                 used: push phone events before the audio they cover"
+            ),
+            Error::PhoneQueueFull => f.write_str(
+                "too many phone events waiting: push audio up to their start times first",
+            ),
+            Error::InvalidTime => f.write_str("times must be finite and not negative"),
         }
     }
 }

@@ -58,9 +58,16 @@
     )
 )]
 
+pub mod animator;
+mod crc;
 mod error;
+pub mod kernels;
 pub mod landmarks;
 pub mod mfsc;
+pub mod model;
+pub mod network;
 pub mod phones;
+pub mod quant;
 
+pub use crc::crc32;
 pub use error::Error;

@@ -1,0 +1,959 @@
+//! Streaming animation: audio samples and phone events in, landmark frames out.
+//!
+//! The [`Animator`] runs the front-end, keeps the input windows, runs the network once per video
+//! frame and averages the overlapping output windows (the paper's temporal mean), exactly as the
+//! host computes the same model on a whole recording (the tests compare them): frame `v`'s PCA
+//! parameters are the mean of the `Kv` predictions whose windows cover it, and its landmarks are
+//! the shape model's reconstruction.
+//!
+//! # Timing
+//! Video frame `v` covers audio samples `[v·r·H, (v+1)·r·H)` (`H` the hop) and its phone is the
+//! one sounding at its centre, `(v + ½) / fps` seconds. Windows are centred, so frame `v` comes
+//! out once the audio has reached a few frames past it: [`Requirements::lookahead_frames`] video
+//! frames plus the analysis window's overhang, [`Requirements::lookahead_samples`] in all. At the
+//! start and, after [`Animator::finish`], at the end, windows are padded by repeating the first
+//! and last frames, as in training.
+//!
+//! # Phones
+//! [`Animator::push_phone`] takes events — a phone and the time it starts — in time order; a
+//! phone lasts until the next event (push `sil` for pauses). An event must be pushed before the
+//! audio that reaches its start time (a TTS engine knows them in advance; an aligner must run
+//! ahead of the audio it hands over); one that comes after the animator has used the frames it
+//! covers is refused with [`Error::PhoneTooLate`]. Models without a text branch ignore phones
+//! (frames then report `sil`), and text-only models still take the audio: it is their clock.
+//!
+//! # Memory
+//! [`Animator::requirements`] tells, before anything runs, the workspace the animator needs (a
+//! caller-provided `&mut [u32]`, e.g. a `static`), its own size and its lookahead. Nothing is
+//! allocated.
+
+use crate::Error;
+use crate::landmarks::LANDMARK_COUNT;
+use crate::mfsc::{Frame as MfscFrame, Mfsc};
+use crate::model::{Model, Precision};
+use crate::network;
+use crate::phones::Phone;
+
+/// Phone events the animator holds before the audio reaches them.
+pub const PHONE_QUEUE: usize = 32;
+
+/// What an [`Animator`] for a model needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Requirements {
+    /// Workspace `u32` words to pass to [`Animator::new`].
+    pub workspace_words: usize,
+    /// Size of the `Animator` value itself, bytes (the MFSC extractor is most of it).
+    pub state_bytes: usize,
+    /// Video frames of input needed past a frame before it is emitted.
+    pub lookahead_frames: u32,
+    /// Samples needed past the end of a video frame before it is emitted (frames plus the
+    /// analysis window's overhang).
+    pub lookahead_samples: u32,
+    /// The same in milliseconds.
+    pub lookahead_ms: f32,
+}
+
+impl Requirements {
+    /// Workspace bytes.
+    pub const fn workspace_bytes(&self) -> usize {
+        4 * self.workspace_words
+    }
+}
+
+/// How landmarks are placed in the caller's frame: `p' = p · scale + offset`, with `p` in the
+/// model's 150 × 150 px shape-space frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Viewport {
+    /// Scale factor.
+    pub scale: f32,
+    /// Offset, x.
+    pub x: f32,
+    /// Offset, y.
+    pub y: f32,
+}
+
+impl Viewport {
+    /// The model's own frame (150 px).
+    pub const IDENTITY: Viewport = Viewport {
+        scale: 1.0,
+        x: 0.0,
+        y: 0.0,
+    };
+
+    /// Fits the model's square frame of `frame_px` pixels, centred, into `width` × `height`.
+    pub fn fit(frame_px: f32, width: f32, height: f32) -> Viewport {
+        let side = if width < height { width } else { height };
+        let scale = side / frame_px;
+        Viewport {
+            scale,
+            x: (width - side) / 2.0,
+            y: (height - side) / 2.0,
+        }
+    }
+}
+
+/// One animated video frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AnimFrame<'a> {
+    /// Video frame index from the start of the signal.
+    pub index: u64,
+    /// Time of the frame's centre, seconds.
+    pub time: f64,
+    /// The phone at the frame's centre (`sil` for models without phones).
+    pub phone: Phone,
+    /// PCA parameters (pixels), `k` values.
+    pub pca: &'a [f32],
+    /// The 36 landmarks, placed by the [`Viewport`].
+    pub landmarks: &'a [[f32; 2]; LANDMARK_COUNT],
+}
+
+/// Streaming animator for an FFT of `N` points (512 for 25 ms windows at 16 kHz; see
+/// [`Mfsc`]). See the [module docs](self).
+pub struct Animator<'m, 'w, const N: usize> {
+    mfsc: Mfsc<N>,
+    core: Core<'m, 'w>,
+}
+
+struct Core<'m, 'w> {
+    model: &'m Model<'m>,
+    viewport: Viewport,
+    bands: usize,
+    ratio: u64,
+    hop: u64,
+    /// Half windows: audio, phones, output; and the input lookahead `max` of the used ones.
+    ha: u64,
+    hp: u64,
+    ho: u64,
+    lin: u64,
+    /// Rings: audio rows, phones per frame, predictions per centre.
+    audio_cap: u64,
+    phone_cap: u64,
+    audio_i8: &'w mut [i8],
+    audio_f32: &'w mut [f32],
+    window_i8: &'w mut [i8],
+    window_f32: &'w mut [f32],
+    phones: &'w mut [u8],
+    preds: &'w mut [f32],
+    pca: &'w mut [f32],
+    scratch: &'w mut [u32],
+    landmarks: [[f32; 2]; LANDMARK_COUNT],
+    /// Stream position.
+    samples: u64,
+    audio_rows: u64,
+    next_centre: u64,
+    next_emit: u64,
+    /// Frames whose phone is fixed: `[0, assigned)`.
+    assigned: u64,
+    current: u8,
+    queue: heapless::Deque<(u64, u8), PHONE_QUEUE>,
+    last_start: f64,
+}
+
+fn take<'w>(ws: &mut &'w mut [u32], words: usize) -> &'w mut [u32] {
+    let all = core::mem::take(ws);
+    let (head, tail) = all.split_at_mut(words.min(all.len()));
+    *ws = tail;
+    head
+}
+
+struct Layout {
+    audio_cap: usize,
+    phone_cap: usize,
+    audio_words: usize,
+    window_words: usize,
+    phone_words: usize,
+    pred_words: usize,
+    pca_words: usize,
+    scratch_words: usize,
+}
+
+impl Layout {
+    fn of(model: &Model<'_>) -> Layout {
+        let d = model.dims();
+        let (ha, hp, ho) = halves(model);
+        let lin = lookahead(model);
+        let int8 = model.precision() == Precision::Int8;
+        let audio_cap = if model.arch().uses_audio() {
+            (ha + lin + 1) as usize * d.ratio
+        } else {
+            0
+        };
+        let bytes_to_words = |n: usize| if int8 { n.div_ceil(4) } else { n };
+        let phone_cap = (hp.max(ho) + lin + 1) as usize;
+        let k = d.components;
+        let kv = d.output_frames;
+        let window = if model.arch().uses_audio() {
+            d.audio_rows * d.bands
+        } else {
+            0
+        };
+        Layout {
+            audio_cap,
+            phone_cap,
+            audio_words: bytes_to_words(audio_cap * d.bands),
+            window_words: bytes_to_words(window),
+            phone_words: phone_cap.div_ceil(4),
+            pred_words: kv * kv * k,
+            pca_words: k,
+            scratch_words: network::scratch_words(model),
+        }
+    }
+
+    fn words(&self) -> usize {
+        self.audio_words
+            + self.window_words
+            + self.phone_words
+            + self.pred_words
+            + self.pca_words
+            + self.scratch_words
+    }
+}
+
+fn halves(model: &Model<'_>) -> (u64, u64, u64) {
+    let d = model.dims();
+    (
+        (d.audio_rows / d.ratio / 2) as u64,
+        (d.phone_frames / 2) as u64,
+        (d.output_frames / 2) as u64,
+    )
+}
+
+/// Input lookahead in video frames: the largest half window among the inputs used.
+fn lookahead(model: &Model<'_>) -> u64 {
+    let (ha, hp, _) = halves(model);
+    let arch = model.arch();
+    let a = if arch.uses_audio() { ha } else { 0 };
+    let p = if arch.uses_phones() { hp } else { 0 };
+    a.max(p)
+}
+
+impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
+    /// What an animator for `model` needs (workspace, own size, lookahead).
+    pub fn requirements(model: &Model<'_>) -> Requirements {
+        let layout = Layout::of(model);
+        let g = model.geometry();
+        let (_, _, ho) = halves(model);
+        let frames = lookahead(model) + ho;
+        let frame_samples = (g.ratio * g.hop) as i64;
+        // Emitting frame v needs audio frame (v + frames + 1)·r − 1 complete.
+        let overhang = if model.arch().uses_audio() {
+            (g.window as i64 + g.offset as i64 - g.hop as i64).max(0)
+        } else {
+            0
+        };
+        let samples = frames as i64 * frame_samples + overhang;
+        Requirements {
+            workspace_words: layout.words(),
+            state_bytes: core::mem::size_of::<Self>(),
+            lookahead_frames: frames as u32,
+            lookahead_samples: samples as u32,
+            lookahead_ms: samples as f32 * 1000.0 / model.mfsc_config().sample_rate as f32,
+        }
+    }
+
+    /// An animator for `model`, working in `workspace` (at least
+    /// [`requirements`](Self::requirements)`.workspace_words` words).
+    pub fn new(model: &'m Model<'m>, workspace: &'w mut [u32]) -> Result<Self, Error> {
+        let layout = Layout::of(model);
+        let need = layout.words();
+        if workspace.len() < need {
+            return Err(Error::BufferTooSmall {
+                needed: need as u32,
+                actual: workspace.len() as u32,
+            });
+        }
+        let mfsc = Mfsc::<N>::new(&model.mfsc_config())?;
+        let mut ws = workspace;
+        let int8 = model.precision() == Precision::Int8;
+        let audio = take(&mut ws, layout.audio_words);
+        let window = take(&mut ws, layout.window_words);
+        let (audio_i8, audio_f32): (&mut [i8], &mut [f32]) = if int8 {
+            (bytemuck::cast_slice_mut(audio), &mut [])
+        } else {
+            (&mut [], bytemuck::cast_slice_mut(audio))
+        };
+        let (window_i8, window_f32): (&mut [i8], &mut [f32]) = if int8 {
+            (bytemuck::cast_slice_mut(window), &mut [])
+        } else {
+            (&mut [], bytemuck::cast_slice_mut(window))
+        };
+        let phones: &mut [u8] = bytemuck::cast_slice_mut(take(&mut ws, layout.phone_words));
+        let preds: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pred_words));
+        let pca: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pca_words));
+        let scratch = take(&mut ws, layout.scratch_words);
+        let d = model.dims();
+        let (ha, hp, ho) = halves(model);
+        let g = model.geometry();
+        Ok(Animator {
+            mfsc,
+            core: Core {
+                model,
+                viewport: Viewport::IDENTITY,
+                bands: d.bands,
+                ratio: d.ratio as u64,
+                hop: g.hop as u64,
+                ha,
+                hp,
+                ho,
+                lin: lookahead(model),
+                audio_cap: layout.audio_cap as u64,
+                phone_cap: layout.phone_cap as u64,
+                audio_i8,
+                audio_f32,
+                window_i8,
+                window_f32,
+                phones: &mut phones[..layout.phone_cap],
+                preds,
+                pca,
+                scratch,
+                landmarks: [[0.0; 2]; LANDMARK_COUNT],
+                samples: 0,
+                audio_rows: 0,
+                next_centre: 0,
+                next_emit: 0,
+                assigned: 0,
+                current: Phone::SIL.index() as u8,
+                queue: heapless::Deque::new(),
+                last_start: 0.0,
+            },
+        })
+    }
+
+    /// The model.
+    pub fn model(&self) -> &'m Model<'m> {
+        self.core.model
+    }
+
+    /// Places the landmarks of the frames that follow (default: the model's 150 px frame).
+    pub fn set_viewport(&mut self, viewport: Viewport) {
+        self.core.viewport = viewport;
+    }
+
+    /// Queues a phone starting at `start` seconds (see the [module docs](self)).
+    pub fn push_phone(&mut self, phone: Phone, start: f64) -> Result<(), Error> {
+        self.core.push_phone(phone, start)
+    }
+
+    /// Pushes 16-bit PCM samples; calls `on_frame` for each landmark frame they complete.
+    /// Returns the number of frames emitted.
+    pub fn push_i16(&mut self, samples: &[i16], mut on_frame: impl FnMut(&AnimFrame<'_>)) -> usize {
+        let core = &mut self.core;
+        let before = core.next_emit;
+        if core.model.arch().uses_audio() {
+            self.mfsc
+                .push_i16(samples, |f| core.on_audio_frame(&f, &mut on_frame));
+            core.samples += samples.len() as u64;
+        } else {
+            core.advance_clock(samples.len() as u64, &mut on_frame);
+        }
+        (core.next_emit - before) as usize
+    }
+
+    /// Pushes `f32` samples (nominally in `[-1, 1)`; NaN and out-of-range values are repaired as
+    /// [`Mfsc`] describes); calls `on_frame` for each landmark frame they complete.
+    pub fn push_f32(&mut self, samples: &[f32], mut on_frame: impl FnMut(&AnimFrame<'_>)) -> usize {
+        let core = &mut self.core;
+        let before = core.next_emit;
+        if core.model.arch().uses_audio() {
+            self.mfsc
+                .push_f32(samples, |f| core.on_audio_frame(&f, &mut on_frame));
+            core.samples += samples.len() as u64;
+        } else {
+            core.advance_clock(samples.len() as u64, &mut on_frame);
+        }
+        (core.next_emit - before) as usize
+    }
+
+    /// Ends the signal: emits the remaining frames (windows padded by repeating the last
+    /// frame), then resets for a new signal. Returns the number of frames emitted.
+    pub fn finish(&mut self, mut on_frame: impl FnMut(&AnimFrame<'_>)) -> usize {
+        let core = &mut self.core;
+        let before = core.next_emit;
+        if core.model.arch().uses_audio() {
+            self.mfsc.finish(|f| core.on_audio_frame(&f, &mut on_frame));
+        }
+        core.finish(&mut on_frame);
+        let n = (core.next_emit - before) as usize;
+        self.reset();
+        n
+    }
+
+    /// Forgets the current signal (and queued phones).
+    pub fn reset(&mut self) {
+        self.mfsc.reset();
+        let c = &mut self.core;
+        c.samples = 0;
+        c.audio_rows = 0;
+        c.next_centre = 0;
+        c.next_emit = 0;
+        c.assigned = 0;
+        c.current = Phone::SIL.index() as u8;
+        c.queue.clear();
+        c.last_start = 0.0;
+    }
+
+    /// Audio samples pushed since the start of the signal.
+    pub fn samples_pushed(&self) -> u64 {
+        self.core.samples
+    }
+
+    /// Frames emitted since the start of the signal.
+    pub fn frames_emitted(&self) -> u64 {
+        self.core.next_emit
+    }
+}
+
+impl Core<'_, '_> {
+    fn fps(&self) -> f64 {
+        f64::from(self.model.mfsc_config().fps)
+    }
+
+    fn push_phone(&mut self, phone: Phone, start: f64) -> Result<(), Error> {
+        if !(start.is_finite() && start >= 0.0) {
+            return Err(Error::InvalidTime);
+        }
+        if start < self.last_start {
+            return Err(Error::PhoneOutOfOrder);
+        }
+        let fps = self.fps();
+        // The first frame whose centre (v + ½)/fps is at or after `start`, computed with the
+        // host's expression so that the two agree on ties.
+        let centre = |v: u64| (v as f64 + 0.5) / fps;
+        let mut v = libm::ceil(start * fps - 0.5).max(0.0) as u64;
+        while v > 0 && centre(v - 1) >= start {
+            v -= 1;
+        }
+        while centre(v) < start {
+            v += 1;
+        }
+        if v < self.assigned {
+            return Err(Error::PhoneTooLate {
+                frame: v,
+                open_from: self.assigned,
+            });
+        }
+        if self.queue.is_full() {
+            return Err(Error::PhoneQueueFull);
+        }
+        self.last_start = start;
+        // A later event for the same frame replaces an earlier one.
+        if let Some(back) = self.queue.back_mut()
+            && back.0 == v
+        {
+            back.1 = phone.index() as u8;
+            return Ok(());
+        }
+        self.queue
+            .push_back((v, phone.index() as u8))
+            .map_err(|_| Error::PhoneQueueFull)
+    }
+
+    /// Fixes the phones of frames up to `last` (inclusive).
+    fn assign_phones(&mut self, last: u64) {
+        while self.assigned <= last {
+            let f = self.assigned;
+            while let Some(&(v, p)) = self.queue.front() {
+                if v > f {
+                    break;
+                }
+                self.current = p;
+                self.queue.pop_front();
+            }
+            if let Some(slot) = self.phones.get_mut((f % self.phone_cap) as usize) {
+                *slot = self.current;
+            }
+            self.assigned += 1;
+        }
+    }
+
+    fn phone_of(&self, f: u64) -> u8 {
+        self.phones
+            .get((f % self.phone_cap) as usize)
+            .copied()
+            .unwrap_or(Phone::SIL.index() as u8)
+    }
+
+    fn on_audio_frame(&mut self, f: &MfscFrame<'_>, on_frame: &mut impl FnMut(&AnimFrame<'_>)) {
+        let row = (f.index % self.audio_cap.max(1)) as usize;
+        let bands = self.bands;
+        let model = self.model;
+        if model.precision() == Precision::Int8 {
+            let mut z = [0f32; crate::mfsc::MAX_BANDS];
+            let z = &mut z[..bands.min(crate::mfsc::MAX_BANDS)];
+            z.copy_from_slice(&f.bands[..z.len()]);
+            model.normalise(z);
+            if let Some(dst) = self.audio_i8.get_mut(row * bands..(row + 1) * bands) {
+                network::quantize_audio(model, z, dst);
+            }
+        } else if let Some(dst) = self.audio_f32.get_mut(row * bands..(row + 1) * bands) {
+            dst.copy_from_slice(&f.bands[..bands.min(f.bands.len())]);
+            model.normalise(dst);
+        }
+        self.audio_rows = f.index + 1;
+        if self.audio_rows % self.ratio == 0 {
+            let complete = self.audio_rows / self.ratio; // video frames [0, complete) complete
+            self.frames_complete(complete, None, on_frame);
+        }
+    }
+
+    /// Text-only models: the audio only advances the clock.
+    fn advance_clock(&mut self, n: u64, on_frame: &mut impl FnMut(&AnimFrame<'_>)) {
+        self.samples += n;
+        let complete = self.samples / (self.ratio * self.hop);
+        self.frames_complete(complete, None, on_frame);
+    }
+
+    /// Video frames `[0, complete)` have all their input; `total`: the signal's length in video
+    /// frames, once it has ended. Predicts and emits what that allows.
+    fn frames_complete(
+        &mut self,
+        complete: u64,
+        total: Option<u64>,
+        on_frame: &mut impl FnMut(&AnimFrame<'_>),
+    ) {
+        // Centre c needs input frames up to c + lin (clamped to the end once it is known).
+        loop {
+            let c = self.next_centre;
+            let ready = match total {
+                Some(t) => c < t,
+                None => c + self.lin < complete,
+            };
+            if !ready {
+                break;
+            }
+            self.predict(c, total);
+            self.next_centre += 1;
+            // Frame v needs centres up to v + ho.
+            while self.next_emit + self.ho <= c {
+                self.emit(self.next_emit, total, on_frame);
+            }
+        }
+        if let Some(t) = total {
+            while self.next_emit < t {
+                self.emit(self.next_emit, total, on_frame);
+            }
+        }
+    }
+
+    fn finish(&mut self, on_frame: &mut impl FnMut(&AnimFrame<'_>)) {
+        let audio_frames = if self.model.arch().uses_audio() {
+            self.audio_rows
+        } else {
+            self.samples.div_ceil(self.hop)
+        };
+        let total = audio_frames.div_ceil(self.ratio);
+        self.frames_complete(total, Some(total), on_frame);
+    }
+
+    fn predict(&mut self, c: u64, total: Option<u64>) {
+        let model = self.model;
+        let d = *model.dims();
+        let last_frame = total.map_or(u64::MAX, |t| t.saturating_sub(1));
+        // Phones.
+        let mut phones = [0u8; 64];
+        let kp = d.phone_frames.min(64);
+        let reach = if model.arch().uses_phones() {
+            self.hp
+        } else {
+            0
+        };
+        self.assign_phones((c + reach).min(last_frame));
+        for (i, p) in phones.iter_mut().take(kp).enumerate() {
+            let f = (c + i as u64).saturating_sub(self.hp).min(last_frame);
+            *p = self.phone_of(f);
+        }
+        let phones = if model.arch().uses_phones() {
+            &phones[..kp]
+        } else {
+            &phones[..0]
+        };
+        // Audio rows (c − ha)·r … (c + ha + 1)·r − 1, clamped to the rows that exist.
+        let bands = self.bands;
+        let rows = d.audio_rows as u64;
+        let last_row = self.audio_rows.saturating_sub(1);
+        let first = (c * self.ratio) as i64 - (self.ha * self.ratio) as i64;
+        let cap = self.audio_cap.max(1);
+        let slot = (c % d.output_frames as u64) as usize * d.output_frames * d.components;
+        let out_len = d.output_frames * d.components;
+        let Some(out) = self.preds.get_mut(slot..slot + out_len) else {
+            return;
+        };
+        let result = if model.precision() == Precision::Int8 {
+            if model.arch().uses_audio() {
+                for i in 0..rows {
+                    let j = (first + i as i64).clamp(0, last_row as i64) as u64;
+                    let src = ((j % cap) as usize) * bands;
+                    let dst = i as usize * bands;
+                    if let (Some(s), Some(t)) = (
+                        self.audio_i8.get(src..src + bands),
+                        self.window_i8.get_mut(dst..dst + bands),
+                    ) {
+                        t.copy_from_slice(s);
+                    }
+                }
+            }
+            network::forward_i8(model, phones, self.window_i8, self.scratch, out)
+        } else {
+            if model.arch().uses_audio() {
+                for i in 0..rows {
+                    let j = (first + i as i64).clamp(0, last_row as i64) as u64;
+                    let src = ((j % cap) as usize) * bands;
+                    let dst = i as usize * bands;
+                    if let (Some(s), Some(t)) = (
+                        self.audio_f32.get(src..src + bands),
+                        self.window_f32.get_mut(dst..dst + bands),
+                    ) {
+                        t.copy_from_slice(s);
+                    }
+                }
+            }
+            network::forward_f32(model, phones, self.window_f32, self.scratch, out)
+        };
+        if result.is_err() {
+            // Unreachable for a checked model and the workspace `new` checked; emit zeros rather
+            // than stale numbers.
+            out.fill(0.0);
+        }
+    }
+
+    fn emit(&mut self, v: u64, total: Option<u64>, on_frame: &mut impl FnMut(&AnimFrame<'_>)) {
+        let model = self.model;
+        let d = *model.dims();
+        let (k, kv) = (d.components, d.output_frames);
+        let last = total.map_or(u64::MAX, |t| t.saturating_sub(1));
+        let lo = v.saturating_sub(self.ho);
+        let hi = (v + self.ho).min(last);
+        self.pca.fill(0.0);
+        let mut n = 0u32;
+        for c in lo..=hi {
+            let slot = (c % kv as u64) as usize * kv * k;
+            let off = (v + self.ho - c) as usize * k;
+            if let Some(w) = self.preds.get(slot + off..slot + off + k) {
+                for (a, &x) in self.pca.iter_mut().zip(w) {
+                    *a += x;
+                }
+                n += 1;
+            }
+        }
+        let n = n.max(1) as f32;
+        self.pca.iter_mut().for_each(|a| *a /= n);
+        let mut flat = [0f32; 2 * LANDMARK_COUNT];
+        model.reconstruct(self.pca, &mut flat);
+        let vp = self.viewport;
+        for (p, xy) in self.landmarks.iter_mut().zip(flat.chunks_exact(2)) {
+            *p = [xy[0] * vp.scale + vp.x, xy[1] * vp.scale + vp.y];
+        }
+        let phone = Phone::from_index(usize::from(self.phone_of(v))).unwrap_or(Phone::SIL);
+        on_frame(&AnimFrame {
+            index: v,
+            time: (v as f64 + 0.5) / self.fps(),
+            phone,
+            pca: self.pca,
+            landmarks: &self.landmarks,
+        });
+        self.next_emit = v + 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mfsc::{Samples, extract};
+    use crate::model::Arch;
+    use crate::model::testing::{K, Lcg, TestModel};
+    use std::vec::Vec;
+
+    fn clip(n: usize, seed: u64) -> Vec<i16> {
+        let mut rng = Lcg(seed);
+        (0..n)
+            .map(|t| {
+                let env = libm::sinf(t as f32 * 0.0007).abs();
+                (env * (9000.0 * libm::sinf(t as f32 * 0.05) + 3000.0 * rng.unit())) as i16
+            })
+            .collect()
+    }
+
+    fn events() -> Vec<(Phone, f64)> {
+        ["sil", "hh", "ah", "l", "ow", "sp", "m", "aa", "sil"]
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (Phone::parse(p).unwrap(), 0.02 + 0.11 * i as f64))
+            .collect()
+    }
+
+    /// The whole recording at once, written from the definitions (clamped windows, temporal
+    /// mean), independently of the animator's rings.
+    fn batch(m: &Model<'_>, audio: &[i16], ev: &[(Phone, f64)]) -> Vec<Vec<f32>> {
+        let d = *m.dims();
+        let g = *m.geometry();
+        let mut rows: Vec<Vec<f32>> = Vec::new();
+        extract(&m.mfsc_config(), Samples::I16(audio), |f| {
+            let mut z = f.bands.to_vec();
+            m.normalise(&mut z);
+            rows.push(z);
+        })
+        .unwrap();
+        let n = (audio.len() as u64).div_ceil(g.hop as u64) as usize;
+        let t = n.div_ceil(d.ratio);
+        let fps = f64::from(m.mfsc_config().fps);
+        let phone_of = |v: usize| {
+            let c = (v as f64 + 0.5) / fps;
+            ev.iter()
+                .rfind(|e| e.1 <= c)
+                .map_or(Phone::SIL.index() as u8, |e| e.0.index() as u8)
+        };
+        let (ha, hp, ho) = (
+            d.audio_rows / d.ratio / 2,
+            d.phone_frames / 2,
+            d.output_frames / 2,
+        );
+        let mut scratch = vec![0u32; network::scratch_words(m)];
+        let mut preds = Vec::new();
+        for c in 0..t {
+            let phones: Vec<u8> = (0..d.phone_frames)
+                .map(|i| phone_of((c + i).saturating_sub(hp).min(t - 1)))
+                .collect();
+            let mut win = Vec::new();
+            for i in 0..d.audio_rows {
+                let j = (c as i64 - ha as i64) * d.ratio as i64 + i as i64;
+                win.extend_from_slice(&rows[j.clamp(0, n as i64 - 1) as usize]);
+            }
+            let mut out = vec![0f32; d.output_frames * d.components];
+            let ph = if m.arch().uses_phones() {
+                &phones[..]
+            } else {
+                &[][..]
+            };
+            match m.precision() {
+                Precision::Int8 => {
+                    let mut q = vec![0i8; win.len()];
+                    network::quantize_audio(m, &win, &mut q);
+                    network::forward_i8(m, ph, &q, &mut scratch, &mut out).unwrap()
+                }
+                Precision::F32 => {
+                    network::forward_f32(m, ph, &win, &mut scratch, &mut out).unwrap()
+                }
+            }
+            preds.push(out);
+        }
+        (0..t)
+            .map(|v| {
+                let mut acc = vec![0f32; d.components];
+                let mut cnt = 0;
+                let lo = v.saturating_sub(ho);
+                for (c, pred) in preds
+                    .iter()
+                    .enumerate()
+                    .take((v + ho).min(t - 1) + 1)
+                    .skip(lo)
+                {
+                    let off = (v + ho - c) * d.components;
+                    for (a, x) in acc.iter_mut().zip(&pred[off..off + d.components]) {
+                        *a += x;
+                    }
+                    cnt += 1;
+                }
+                acc.iter_mut().for_each(|a| *a /= cnt as f32);
+                acc
+            })
+            .collect()
+    }
+
+    type Emitted = (u64, Vec<f32>, Phone, [[f32; 2]; 36]);
+
+    fn stream(m: &Model<'_>, audio: &[i16], ev: &[(Phone, f64)], chunk: usize) -> Vec<Emitted> {
+        let req = Animator::<512>::requirements(m);
+        let mut ws = vec![0u32; req.workspace_words];
+        let mut a = Animator::<512>::new(m, &mut ws).unwrap();
+        let mut out = Vec::new();
+        let mut pending = ev.iter().peekable();
+        let rate = 16_000.0;
+        let mut pushed = 0usize;
+        for c in audio.chunks(chunk) {
+            // Phones known before the audio reaching their start.
+            while let Some(&&(p, s)) = pending.peek() {
+                if s * rate <= (pushed + c.len()) as f64 {
+                    a.push_phone(p, s).unwrap();
+                    pending.next();
+                } else {
+                    break;
+                }
+            }
+            a.push_i16(c, |f| {
+                out.push((f.index, f.pca.to_vec(), f.phone, *f.landmarks))
+            });
+            pushed += c.len();
+        }
+        for &(p, s) in pending {
+            a.push_phone(p, s).unwrap();
+        }
+        a.finish(|f| out.push((f.index, f.pca.to_vec(), f.phone, *f.landmarks)));
+        out
+    }
+
+    #[test]
+    fn streaming_equals_the_whole_recording_bit_for_bit() {
+        let audio = clip(16_000 + 123, 1);
+        let ev = events();
+        for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
+            for int8 in [true, false] {
+                let t = TestModel::new(arch, int8, 21);
+                let bytes = t.bytes();
+                let m = Model::from_bytes(&bytes).unwrap();
+                let want = batch(&m, &audio, &ev);
+                assert_eq!(want.len(), 26, "ceil(ceil(16123 / 160) / 4)");
+                for chunk in [1, 37, 160, 640, 4000, audio.len()] {
+                    let got = stream(&m, &audio, &ev, chunk);
+                    assert_eq!(got.len(), want.len(), "{arch:?} chunk {chunk}");
+                    for (i, ((idx, pca, _, lm), w)) in got.iter().zip(&want).enumerate() {
+                        assert_eq!(*idx, i as u64);
+                        assert_eq!(
+                            pca.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                            w.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                            "{arch:?} int8 {int8} chunk {chunk} frame {i}"
+                        );
+                        let mut flat = [0f32; 72];
+                        m.reconstruct(w, &mut flat);
+                        assert_eq!(lm[7], [flat[14], flat[15]]);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn modes_use_the_inputs_they_were_trained_on() {
+        let ev = events();
+        let (a1, a2) = (clip(12_000, 1), clip(12_000, 2));
+        let pcas = |m: &Model<'_>, audio: &[i16], ev: &[(Phone, f64)]| {
+            stream(m, audio, ev, 500)
+                .into_iter()
+                .map(|f| f.1)
+                .collect::<Vec<_>>()
+        };
+        // Speech-only: phones change nothing but the reported phone; audio changes the output.
+        let t = TestModel::new(Arch::Speech, true, 3);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        assert_eq!(pcas(&m, &a1, &ev), pcas(&m, &a1, &[]));
+        assert_ne!(pcas(&m, &a1, &ev), pcas(&m, &a2, &ev));
+        let frames = stream(&m, &a1, &ev, 500);
+        assert_eq!(
+            frames[5].2.name(),
+            "hh",
+            "frame 5's centre is 0.22 s: `ah` (0.24 s) not yet"
+        );
+        assert_eq!(frames[6].2.name(), "ah", "frame 6's centre is 0.26 s");
+        // Text-only: audio content changes nothing; phones do.
+        let t = TestModel::new(Arch::Text, true, 3);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        assert_eq!(pcas(&m, &a1, &ev), pcas(&m, &a2, &ev));
+        assert_ne!(pcas(&m, &a1, &ev), pcas(&m, &a1, &[]));
+        // Multimodal: both matter.
+        let t = TestModel::new(Arch::Multimodal, true, 3);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        assert_ne!(pcas(&m, &a1, &ev), pcas(&m, &a2, &ev));
+        assert_ne!(pcas(&m, &a1, &ev), pcas(&m, &a1, &[]));
+    }
+
+    #[test]
+    fn requirements_lookahead_and_phone_contract() {
+        let t = TestModel::new(Arch::Multimodal, true, 3);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        let req = Animator::<512>::requirements(&m);
+        // Half windows: audio 1, phones 2, output 1 → 3 frames; overhang W + offset − H = 400 +
+        // (80 − 200) − 160 = 120 samples.
+        assert_eq!(req.lookahead_frames, 3);
+        assert_eq!(req.lookahead_samples, 3 * 640 + 120);
+        assert_eq!(req.lookahead_ms, 127.5);
+        let mut small = vec![0u32; req.workspace_words - 1];
+        assert!(matches!(
+            Animator::<512>::new(&m, &mut small),
+            Err(Error::BufferTooSmall { .. })
+        ));
+        let mut ws = vec![0u32; req.workspace_words];
+        assert!(matches!(
+            Animator::<1024>::new(&m, &mut ws),
+            Err(Error::FftLenMismatch { .. })
+        ));
+        let mut a = Animator::<512>::new(&m, &mut ws).unwrap();
+        // Frame v comes out once lookahead_samples past its end have been pushed.
+        let audio = clip(16_000, 4);
+        let mut n = 0;
+        let end_of_frame_0 = 640;
+        a.push_i16(
+            &audio[..end_of_frame_0 + req.lookahead_samples as usize - 1],
+            |_| n += 1,
+        );
+        assert_eq!(n, 0);
+        a.push_i16(
+            &audio[end_of_frame_0 + req.lookahead_samples as usize - 1..][..1],
+            |_| n += 1,
+        );
+        assert_eq!(n, 1);
+        let aa = Phone::parse("aa").unwrap();
+        assert_eq!(
+            a.push_phone(aa, 0.01),
+            Err(Error::PhoneTooLate {
+                frame: 0,
+                open_from: 4
+            }),
+            "frame 0 came out after centre 1, whose phone window reaches frame 3"
+        );
+        a.push_phone(aa, 0.5).unwrap();
+        assert_eq!(a.push_phone(aa, 0.4), Err(Error::PhoneOutOfOrder));
+        assert_eq!(a.push_phone(aa, f64::NAN), Err(Error::InvalidTime));
+        for i in 1..PHONE_QUEUE {
+            a.push_phone(aa, 0.5 + i as f64).unwrap();
+        }
+        assert_eq!(a.push_phone(aa, 99.0), Err(Error::PhoneQueueFull));
+        // A 150 px frame placed into a 300 × 200 image: scale 200/150, x offset 50.
+        let vp = Viewport::fit(150.0, 300.0, 200.0);
+        assert_eq!((vp.scale, vp.x, vp.y), (200.0 / 150.0, 50.0, 0.0));
+        a.reset();
+        let mut plain = Vec::new();
+        a.push_i16(&audio, |f| plain.push(*f.landmarks));
+        a.reset();
+        a.set_viewport(vp);
+        let mut placed = Vec::new();
+        a.push_i16(&audio, |f| placed.push(*f.landmarks));
+        assert_eq!(plain.len(), placed.len());
+        for (p, q) in plain.iter().flatten().zip(placed.iter().flatten()) {
+            assert_eq!(q[0], p[0] * vp.scale + 50.0);
+            assert_eq!(q[1], p[1] * vp.scale);
+        }
+        let _ = K;
+    }
+
+    #[test]
+    fn nan_audio_is_repaired_not_propagated() {
+        let t = TestModel::new(Arch::Speech, false, 3);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        let req = Animator::<512>::requirements(&m);
+        let mut ws = vec![0u32; req.workspace_words];
+        let mut a = Animator::<512>::new(&m, &mut ws).unwrap();
+        let mut x: Vec<f32> = clip(8000, 5)
+            .iter()
+            .map(|&s| f32::from(s) / 32768.0)
+            .collect();
+        x[1000] = f32::NAN;
+        x[2000] = f32::INFINITY;
+        x[3000] = 7.0;
+        let mut ok = true;
+        a.push_f32(&x, |f| {
+            ok &= f
+                .pca
+                .iter()
+                .chain(f.landmarks.iter().flatten())
+                .all(|v| v.is_finite())
+        });
+        a.finish(|f| ok &= f.pca.iter().all(|v| v.is_finite()));
+        assert!(ok);
+    }
+}

@@ -1,0 +1,163 @@
+//! The network's inner loops, each twice: [`reference`], written for clarity, and [`fast`], the
+//! one the network runs, written for speed. They agree bit for bit (tests below compare them on
+//! random data), including the `f32` kernels: the fast ones change which outputs are computed
+//! together, never the order in which one output's terms are added.
+//!
+//! # Layouts
+//! - Dense weights `[out][in]` row-major (one output channel's weights contiguous); int8 as the
+//!   bytes of `i8`, `f32` as little-endian bytes (read in place from flash, no alignment needed).
+//! - Convolution input `[channels][length]`, weights `[filters][channels][kernel]`, output
+//!   `[filters][length − kernel + 1]` (no padding, stride 1).
+//!
+//! Lengths are checked by the callers (the model loader and [`crate::network`]); a kernel given
+//! inconsistent lengths computes over the overlap and never panics.
+
+pub mod fast;
+pub mod reference;
+
+/// Reads the `i`-th little-endian `f32` of `bytes` (0 when out of range).
+#[inline(always)]
+pub(crate) fn f32_at(bytes: &[u8], i: usize) -> f32 {
+    match bytes.get(4 * i..4 * i + 4) {
+        Some(&[a, b, c, d]) => f32::from_le_bytes([a, b, c, d]),
+        _ => 0.0,
+    }
+}
+
+/// Reads the `i`-th little-endian `i32` of `bytes` (0 when out of range).
+#[inline(always)]
+pub(crate) fn i32_at(bytes: &[u8], i: usize) -> i32 {
+    match bytes.get(4 * i..4 * i + 4) {
+        Some(&[a, b, c, d]) => i32::from_le_bytes([a, b, c, d]),
+        _ => 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{fast, reference};
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> u32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (self.0 >> 33) as u32
+        }
+        fn i8(&mut self) -> i8 {
+            ((self.next() % 255) as i32 - 127) as i8
+        }
+        fn f32(&mut self) -> f32 {
+            self.next() as f32 / (1u64 << 31) as f32 - 0.5
+        }
+    }
+
+    fn f32_bytes(v: &[f32]) -> std::vec::Vec<u8> {
+        v.iter().flat_map(|x| x.to_le_bytes()).collect()
+    }
+
+    #[test]
+    fn dense_kernels_agree_bit_for_bit() {
+        let mut rng = Lcg(7);
+        for (n_in, n_out) in [(1, 1), (3, 5), (41, 7), (128, 128), (193, 9), (1024, 18)] {
+            let x: std::vec::Vec<i8> = (0..n_in).map(|_| rng.i8()).collect();
+            let w: std::vec::Vec<u8> = (0..n_in * n_out).map(|_| rng.i8() as u8).collect();
+            let (mut a, mut b) = (vec![0i32; n_out], vec![1i32; n_out]);
+            reference::dense_i8(&x, &w, &mut a);
+            fast::dense_i8(&x, &w, &mut b);
+            assert_eq!(a, b, "{n_in}×{n_out}");
+            // Extremes: every product −127·−127 must not overflow for these widths.
+            let x = vec![-127i8; n_in];
+            let w = vec![(-127i8) as u8; n_in * n_out];
+            fast::dense_i8(&x, &w, &mut b);
+            assert!(b.iter().all(|&v| v == 127 * 127 * n_in as i32));
+
+            let xf: std::vec::Vec<f32> = (0..n_in).map(|_| rng.f32()).collect();
+            let wf = f32_bytes(
+                &(0..n_in * n_out)
+                    .map(|_| rng.f32())
+                    .collect::<std::vec::Vec<_>>(),
+            );
+            let (mut a, mut b) = (vec![0f32; n_out], vec![9f32; n_out]);
+            reference::dense_f32(&xf, &wf, &mut a);
+            fast::dense_f32(&xf, &wf, &mut b);
+            assert_eq!(
+                a.iter().map(|v| v.to_bits()).collect::<std::vec::Vec<_>>(),
+                b.iter().map(|v| v.to_bits()).collect::<std::vec::Vec<_>>(),
+                "{n_in}×{n_out} f32"
+            );
+        }
+    }
+
+    #[test]
+    fn one_hot_kernels_agree_and_equal_a_dense_product() {
+        let mut rng = Lcg(11);
+        let (n_in, n_out) = (41 * 11, 37);
+        let w: std::vec::Vec<u8> = (0..n_in * n_out).map(|_| rng.i8() as u8).collect();
+        let hot: std::vec::Vec<u16> = (0..11)
+            .map(|i| (i * 41 + rng.next() as usize % 41) as u16)
+            .collect();
+        let mut x = vec![0i8; n_in];
+        hot.iter().for_each(|&h| x[usize::from(h)] = 1);
+        let (mut a, mut b, mut d) = (vec![0; n_out], vec![0; n_out], vec![0; n_out]);
+        reference::one_hot_i8(&hot, &w, n_in, &mut a);
+        fast::one_hot_i8(&hot, &w, n_in, &mut b);
+        reference::dense_i8(&x, &w, &mut d);
+        assert_eq!(a, b);
+        assert_eq!(a, d);
+        let wf = f32_bytes(
+            &(0..n_in * n_out)
+                .map(|_| rng.f32())
+                .collect::<std::vec::Vec<_>>(),
+        );
+        let (mut a, mut b) = (vec![0f32; n_out], vec![0f32; n_out]);
+        reference::one_hot_f32(&hot, &wf, n_in, &mut a);
+        fast::one_hot_f32(&hot, &wf, n_in, &mut b);
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn convolution_kernels_agree_bit_for_bit() {
+        let mut rng = Lcg(3);
+        for (c, l, f, k) in [(1, 7, 1, 7), (28, 40, 16, 7), (16, 16, 32, 5), (3, 9, 5, 1)] {
+            let lo = l - k + 1;
+            let x: std::vec::Vec<i8> = (0..c * l).map(|_| rng.i8()).collect();
+            let w: std::vec::Vec<u8> = (0..f * c * k).map(|_| rng.i8() as u8).collect();
+            let (mut a, mut b) = (vec![0i32; f * lo], vec![5i32; f * lo]);
+            reference::conv_i8(&x, c, l, &w, k, &mut a);
+            fast::conv_i8(&x, c, l, &w, k, &mut b);
+            assert_eq!(a, b, "{c}×{l} * {f}×{k}");
+
+            let xf: std::vec::Vec<f32> = (0..c * l).map(|_| rng.f32()).collect();
+            let wf = f32_bytes(
+                &(0..f * c * k)
+                    .map(|_| rng.f32())
+                    .collect::<std::vec::Vec<_>>(),
+            );
+            let (mut a, mut b) = (vec![0f32; f * lo], vec![5f32; f * lo]);
+            reference::conv_f32(&xf, c, l, &wf, k, &mut a);
+            fast::conv_f32(&xf, c, l, &wf, k, &mut b);
+            assert_eq!(
+                a.iter().map(|v| v.to_bits()).collect::<std::vec::Vec<_>>(),
+                b.iter().map(|v| v.to_bits()).collect::<std::vec::Vec<_>>()
+            );
+        }
+    }
+
+    #[test]
+    fn kernels_never_panic_on_inconsistent_lengths() {
+        let mut out = [0i32; 3];
+        fast::dense_i8(&[1, 2], &[1, 2, 3], &mut out);
+        reference::dense_i8(&[1, 2], &[1, 2, 3], &mut out);
+        fast::one_hot_i8(&[500], &[1, 2, 3], 2, &mut out);
+        reference::one_hot_i8(&[500], &[1, 2, 3], 2, &mut out);
+        fast::conv_i8(&[1, 2, 3], 2, 5, &[1; 4], 2, &mut out);
+        reference::conv_i8(&[1, 2, 3], 2, 5, &[1; 4], 2, &mut out);
+        fast::conv_i8(&[1, 2, 3], 1, 3, &[1; 4], 9, &mut out);
+        let mut f = [0f32; 3];
+        fast::dense_f32(&[1.0], &[0; 5], &mut f);
+        fast::conv_f32(&[1.0], 1, 1, &[0; 5], 2, &mut f);
+    }
+}

@@ -1,0 +1,102 @@
+//! Reference kernels: the definitions, one output at a time, terms added in index order.
+
+use super::f32_at;
+
+/// `out[o] = Σᵢ x[i] · w[o][i]`, with `w` `[out][x.len()]` int8.
+pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
+    let n = x.len();
+    for (o, acc) in out.iter_mut().enumerate() {
+        let mut sum = 0i32;
+        for (i, &xi) in x.iter().enumerate() {
+            if let Some(&wi) = w.get(o * n + i) {
+                sum = sum.wrapping_add(i32::from(xi) * i32::from(wi as i8));
+            }
+        }
+        *acc = sum;
+    }
+}
+
+/// `out[o] = Σ_h w[o][hot[h]]`: a dense layer on a one-hot (several-hot) input of width `n_in`
+/// whose ones are at `hot`; additions only. Indices at or past `n_in` are ignored.
+pub fn one_hot_i8(hot: &[u16], w: &[u8], n_in: usize, out: &mut [i32]) {
+    for (o, acc) in out.iter_mut().enumerate() {
+        let mut sum = 0i32;
+        for &h in hot {
+            let h = usize::from(h);
+            if h < n_in
+                && let Some(&wi) = w.get(o * n_in + h)
+            {
+                sum = sum.wrapping_add(i32::from(wi as i8));
+            }
+        }
+        *acc = sum;
+    }
+}
+
+/// Valid 1-D convolution, stride 1: `out[f][p] = Σ_c Σ_k w[f][c][k] · x[c][p + k]` with `x`
+/// `[c][l]`, `w` `[filters][c][k]` int8.
+pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]) {
+    let lo = (l + 1).saturating_sub(k);
+    if lo == 0 {
+        return;
+    }
+    for (idx, acc) in out.iter_mut().enumerate() {
+        let (f, p) = (idx / lo, idx % lo);
+        let mut sum = 0i32;
+        for ch in 0..c {
+            for j in 0..k {
+                if let (Some(&wi), Some(&xi)) = (w.get((f * c + ch) * k + j), x.get(ch * l + p + j))
+                {
+                    sum = sum.wrapping_add(i32::from(xi) * i32::from(wi as i8));
+                }
+            }
+        }
+        *acc = sum;
+    }
+}
+
+/// `out[o] = Σᵢ x[i] · w[o][i]` in `f32`, `w` little-endian `f32` bytes, terms added in order
+/// `i = 0, 1, …` starting from `0.0`.
+pub fn dense_f32(x: &[f32], w: &[u8], out: &mut [f32]) {
+    let n = x.len();
+    for (o, acc) in out.iter_mut().enumerate() {
+        let mut sum = 0.0f32;
+        for (i, &xi) in x.iter().enumerate() {
+            sum += xi * f32_at(w, o * n + i);
+        }
+        *acc = sum;
+    }
+}
+
+/// [`one_hot_i8`] in `f32`: `out[o] = Σ_h w[o][hot[h]]`, in the order of `hot`, from `0.0`.
+pub fn one_hot_f32(hot: &[u16], w: &[u8], n_in: usize, out: &mut [f32]) {
+    for (o, acc) in out.iter_mut().enumerate() {
+        let mut sum = 0.0f32;
+        for &h in hot {
+            let h = usize::from(h);
+            if h < n_in {
+                sum += f32_at(w, o * n_in + h);
+            }
+        }
+        *acc = sum;
+    }
+}
+
+/// [`conv_i8`] in `f32`: terms added channel by channel, tap by tap, from `0.0`.
+pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f32]) {
+    let lo = (l + 1).saturating_sub(k);
+    if lo == 0 {
+        return;
+    }
+    for (idx, acc) in out.iter_mut().enumerate() {
+        let (f, p) = (idx / lo, idx % lo);
+        let mut sum = 0.0f32;
+        for ch in 0..c {
+            for j in 0..k {
+                let xi = x.get(ch * l + p + j).copied().unwrap_or(0.0);
+                sum += xi * f32_at(w, (f * c + ch) * k + j);
+            }
+        }
+        *acc = sum;
+    }
+}

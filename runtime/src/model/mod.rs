@@ -1,0 +1,799 @@
+//! The model blob: one file holding everything the device needs — front-end settings,
+//! normalisation, windows, phone inventory, shape model and the network — checked once, then
+//! read in place.
+//!
+//! # Layout
+//! | bytes | field |
+//! |---|---|
+//! | 0..4 | magic `SFMD` |
+//! | 4..6 | format version, `u16` little-endian ([`FORMAT_VERSION`]) |
+//! | 6..8 | reserved, zero |
+//! | 8..12 | payload length `n`, `u32` little-endian |
+//! | 12..16 | CRC-32 of the payload ([`crc32`](crate::crc32)), `u32` little-endian |
+//! | 16..16+n | payload: a postcard-encoded [`Blob`] |
+//!
+//! [`Model::from_bytes`] checks the header, the checksum, the encoding and every dimension and
+//! value the network and the animator rely on, and returns a typed [`Error`] otherwise; whatever
+//! the bytes, it never panics. Afterwards the weights are borrowed slices of the input: nothing
+//! is copied, so a model in flash stays in flash.
+
+mod format;
+
+pub use format::{
+    Activation, Arch, Blob, Conv, Dense, MAX_DENSE, MfscParams, Network, Normaliser, Params,
+    ShapeParams, Windows,
+};
+
+use crate::Error;
+use crate::crc::crc32;
+use crate::kernels::{f32_at, i32_at};
+use crate::landmarks::LANDMARK_COUNT;
+use crate::mfsc::{Geometry, MfscConfig};
+use crate::phones::{PHONE_COUNT, PHONE_NAMES};
+use crate::quant::Requantizer;
+
+/// The four magic bytes.
+pub const MAGIC: [u8; 4] = *b"SFMD";
+/// The format version this runtime reads and writes.
+pub const FORMAT_VERSION: u16 = 1;
+/// Header bytes before the payload.
+pub const HEADER_LEN: usize = 16;
+/// Largest layer width accepted.
+pub const MAX_WIDTH: u32 = 1 << 16;
+/// Largest audio window (audio frames), phone window and output window accepted.
+pub const MAX_WINDOWS: Windows = Windows {
+    audio: 256,
+    phones: 63,
+    output: 31,
+};
+
+/// How the network's numbers are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Precision {
+    /// int8 weights and activations, `i32` accumulators ([`crate::quant`]).
+    Int8,
+    /// `f32` throughout: the reference path.
+    F32,
+}
+
+/// Sizes derived from a checked model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Dims {
+    /// Mel bands.
+    pub bands: usize,
+    /// Audio frames per video frame `r`.
+    pub ratio: usize,
+    /// Audio window rows `r·Ka`.
+    pub audio_rows: usize,
+    /// Phone window `Kp`.
+    pub phone_frames: usize,
+    /// Output window `Kv`.
+    pub output_frames: usize,
+    /// PCA components `k`.
+    pub components: usize,
+    /// Width of the last text hidden layer (0 without phones).
+    pub text_width: usize,
+    /// Width of the last speech hidden layer (0 without audio).
+    pub speech_width: usize,
+    /// Convolution output lengths: conv 1, pool 1, conv 2, pool 2 (zeros without audio).
+    pub conv_lengths: [usize; 4],
+    /// Widest layer output (for scratch sizing).
+    pub widest: usize,
+    /// Weights and biases.
+    pub parameters: usize,
+}
+
+/// A checked model, borrowing the blob's bytes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model<'a> {
+    blob: Blob<'a>,
+    precision: Precision,
+    dims: Dims,
+    geometry: Geometry,
+}
+
+/// Writes `blob` as a model file into `buf` (header, payload, checksum) and returns the bytes
+/// written. Fails with [`Error::BufferTooSmall`] when `buf` cannot hold it. The result is not
+/// checked: read it back with [`Model::from_bytes`] to be sure it loads.
+pub fn encode(blob: &Blob<'_>, buf: &mut [u8]) -> Result<usize, Error> {
+    let capacity = buf.len();
+    let too_small = Error::BufferTooSmall {
+        needed: 0,
+        actual: capacity as u32,
+    };
+    let (header, payload) = buf.split_at_mut_checked(HEADER_LEN).ok_or(too_small)?;
+    let n = postcard::to_slice(blob, payload)
+        .map_err(|_| too_small)?
+        .len();
+    let crc = crc32(payload.get(..n).ok_or(too_small)?);
+    header[0..4].copy_from_slice(&MAGIC);
+    header[4..6].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
+    header[6..8].copy_from_slice(&[0, 0]);
+    header[8..12].copy_from_slice(&(n as u32).to_le_bytes());
+    header[12..16].copy_from_slice(&crc.to_le_bytes());
+    Ok(HEADER_LEN + n)
+}
+
+fn inconsistent(what: &'static str) -> Error {
+    Error::ModelInconsistent { what }
+}
+
+fn u32_le(b: &[u8], at: usize) -> Option<u32> {
+    match b.get(at..at + 4) {
+        Some(&[a, b, c, d]) => Some(u32::from_le_bytes([a, b, c, d])),
+        _ => None,
+    }
+}
+
+fn finite_f32s(bytes: &[u8], n: usize, what: &'static str) -> Result<(), Error> {
+    if bytes.len() != 4 * n {
+        return Err(inconsistent(what));
+    }
+    if (0..n).all(|i| f32_at(bytes, i).is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::ModelInconsistent { what })
+    }
+}
+
+impl<'a> Model<'a> {
+    /// Checks and opens a model file (the bytes of a `.sfm`).
+    pub fn from_bytes(bytes: &'a [u8]) -> Result<Model<'a>, Error> {
+        if bytes.len() < HEADER_LEN {
+            return Err(if bytes.len() >= 4 && bytes[..4] != MAGIC {
+                Error::ModelBadMagic
+            } else {
+                Error::ModelTruncated {
+                    expected: HEADER_LEN as u32,
+                    actual: bytes.len() as u32,
+                }
+            });
+        }
+        if bytes[..4] != MAGIC {
+            return Err(Error::ModelBadMagic);
+        }
+        let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+        if version != FORMAT_VERSION {
+            return Err(Error::ModelVersion {
+                found: version,
+                supported: FORMAT_VERSION,
+            });
+        }
+        let n = u32_le(bytes, 8).unwrap_or(0) as usize;
+        let stored = u32_le(bytes, 12).unwrap_or(0);
+        let available = bytes.len() - HEADER_LEN;
+        if n > available {
+            return Err(Error::ModelTruncated {
+                expected: (HEADER_LEN + n).min(u32::MAX as usize) as u32,
+                actual: bytes.len() as u32,
+            });
+        }
+        if n < available {
+            return Err(inconsistent("bytes after the payload"));
+        }
+        let payload = &bytes[HEADER_LEN..];
+        let computed = crc32(payload);
+        if computed != stored {
+            return Err(Error::ModelChecksum { stored, computed });
+        }
+        let (blob, rest) = postcard::take_from_bytes::<Blob<'a>>(payload).map_err(|e| match e {
+            postcard::Error::DeserializeBadEnum | postcard::Error::SerdeDeCustom => Error::UnsupportedOperator {
+                what: "an unknown layer kind, activation or architecture, or more layers than this runtime holds",
+            },
+            _ => Error::ModelCorrupt,
+        })?;
+        if !rest.is_empty() {
+            return Err(inconsistent("payload continues after the model"));
+        }
+        Model::from_blob(blob)
+    }
+
+    /// Checks a decoded payload.
+    pub fn from_blob(blob: Blob<'a>) -> Result<Model<'a>, Error> {
+        let m = blob.mfsc;
+        if !(m.f_hi.is_finite()) {
+            return Err(inconsistent("MFSC upper edge"));
+        }
+        let config = MfscConfig::new(m.sample_rate, m.fps, m.ratio)
+            .with_bands(m.bands)
+            .with_window_ms(m.window_ms)
+            .with_freq_range(m.f_lo, m.f_hi);
+        let geometry = config.geometry()?;
+        let bands = geometry.bands;
+        let ratio = geometry.ratio;
+        finite_f32s(blob.zscore.mean, bands, "z-score means (one f32 per band)")?;
+        finite_f32s(
+            blob.zscore.std,
+            bands,
+            "z-score deviations (one f32 per band)",
+        )?;
+        if (0..bands).any(|b| f32_at(blob.zscore.std, b) <= 0.0) {
+            return Err(inconsistent("z-score deviations must be above 0"));
+        }
+
+        let w = blob.windows;
+        let odd = |x: u16| x % 2 == 1;
+        if w.audio == 0
+            || w.audio as usize % ratio != 0
+            || !odd((w.audio as usize / ratio) as u16)
+            || !odd(w.phones)
+            || !odd(w.output)
+        {
+            return Err(inconsistent(
+                "windows: audio must be the ratio times an odd number, phone and output odd",
+            ));
+        }
+        if w.audio > MAX_WINDOWS.audio
+            || w.phones > MAX_WINDOWS.phones
+            || w.output > MAX_WINDOWS.output
+        {
+            return Err(Error::UnsupportedPreset {
+                what: "windows longer than the runtime accepts (256 audio, 63 phone, 31 output frames)",
+            });
+        }
+        let mut names = blob.phones.split(' ');
+        if !PHONE_NAMES.iter().all(|p| names.next() == Some(*p)) || names.next().is_some() {
+            return Err(inconsistent(
+                "phone inventory differs from the runtime's 41 symbols",
+            ));
+        }
+        if usize::from(blob.landmarks) != LANDMARK_COUNT {
+            return Err(inconsistent("landmark count (the runtime draws 36)"));
+        }
+        let s = blob.shape;
+        let k = usize::from(s.components);
+        if k == 0 || k > 2 * LANDMARK_COUNT || !(s.frame_px.is_finite() && s.frame_px > 0.0) {
+            return Err(inconsistent("shape model: components or frame size"));
+        }
+        finite_f32s(s.mean, 2 * LANDMARK_COUNT, "mean shape (72 f32)")?;
+        finite_f32s(s.basis, k * 2 * LANDMARK_COUNT, "shape basis (k × 72 f32)")?;
+
+        let net = &blob.network;
+        let arch = net.arch;
+        let precision = match net.output.params {
+            Params::Int8 { .. } => Precision::Int8,
+            Params::F32 { .. } => Precision::F32,
+        };
+        if precision == Precision::Int8
+            && !(net.audio_inv_scale.is_finite() && net.audio_inv_scale > 0.0)
+        {
+            return Err(inconsistent("audio input scale"));
+        }
+        let mut parameters = 0usize;
+        let mut widest = 0usize;
+        let kp = usize::from(w.phones);
+        let rows = usize::from(w.audio);
+
+        // Text branch.
+        let mut text_width = 0;
+        if arch.uses_phones() {
+            if net.text.is_empty() {
+                return Err(Error::UnsupportedPreset {
+                    what: "a phone model needs at least one text layer",
+                });
+            }
+            let mut width = kp * PHONE_COUNT;
+            for layer in &net.text {
+                check_dense(layer, width, Activation::Tanh, precision)?;
+                parameters += params_of(layer.inputs, layer.outputs);
+                width = layer.outputs as usize;
+                widest = widest.max(width);
+            }
+            text_width = width;
+        } else if !net.text.is_empty() {
+            return Err(inconsistent("a speech model with text layers"));
+        }
+
+        // Speech branch.
+        let mut speech_width = 0;
+        let mut conv_lengths = [0; 4];
+        if arch.uses_audio() {
+            if net.conv.len() != 2 || net.speech.is_empty() {
+                return Err(Error::UnsupportedPreset {
+                    what: "an audio model needs two convolutions and at least one dense layer",
+                });
+            }
+            let (mut channels, mut len) = (rows, bands);
+            for (i, c) in net.conv.iter().enumerate() {
+                if c.channels as usize != channels || c.length as usize != len {
+                    return Err(inconsistent("convolution input shape"));
+                }
+                let (kern, pool, stride) = (
+                    usize::from(c.kernel),
+                    usize::from(c.pool),
+                    usize::from(c.stride),
+                );
+                if kern == 0 || pool == 0 || stride == 0 || len < kern || len - kern + 1 < pool {
+                    return Err(inconsistent("convolution kernel or pooling too long"));
+                }
+                if c.filters == 0 || c.filters > MAX_WIDTH {
+                    return Err(Error::UnsupportedPreset {
+                        what: "convolution filter count",
+                    });
+                }
+                if c.activation != Activation::Tanh {
+                    return Err(Error::UnsupportedOperator {
+                        what: "convolutions must be followed by tanh",
+                    });
+                }
+                let conv_len = len - kern + 1;
+                let pooled = (conv_len - pool) / stride + 1;
+                let filters = c.filters as usize;
+                check_params(&c.params, channels * kern, filters, true, precision)?;
+                parameters += filters * channels * kern + filters;
+                widest = widest.max(filters * conv_len);
+                conv_lengths[2 * i] = conv_len;
+                conv_lengths[2 * i + 1] = pooled;
+                channels = filters;
+                len = pooled;
+            }
+            let mut width = channels * len;
+            widest = widest.max(width);
+            for layer in &net.speech {
+                check_dense(layer, width, Activation::Tanh, precision)?;
+                parameters += params_of(layer.inputs, layer.outputs);
+                width = layer.outputs as usize;
+                widest = widest.max(width);
+            }
+            speech_width = width;
+        } else if !net.conv.is_empty() || !net.speech.is_empty() {
+            return Err(inconsistent("a text model with speech layers"));
+        }
+
+        let outputs = usize::from(w.output) * k;
+        check_dense(
+            &net.output,
+            text_width + speech_width,
+            Activation::Linear,
+            precision,
+        )?;
+        if net.output.outputs as usize != outputs {
+            return Err(inconsistent(
+                "output layer width is not output window × PCA components",
+            ));
+        }
+        parameters += params_of(net.output.inputs, net.output.outputs);
+        widest = widest
+            .max(outputs)
+            .max(text_width + speech_width)
+            .max(if arch.uses_audio() { rows * bands } else { 0 });
+        let dims = Dims {
+            bands,
+            ratio,
+            audio_rows: rows,
+            phone_frames: kp,
+            output_frames: usize::from(w.output),
+            components: k,
+            text_width,
+            speech_width,
+            conv_lengths,
+            widest,
+            parameters,
+        };
+        Ok(Model {
+            blob,
+            precision,
+            dims,
+            geometry,
+        })
+    }
+
+    /// The decoded payload.
+    pub fn blob(&self) -> &Blob<'a> {
+        &self.blob
+    }
+
+    /// Name.
+    pub fn name(&self) -> &'a str {
+        self.blob.name
+    }
+
+    /// Which inputs the network uses.
+    pub fn arch(&self) -> Arch {
+        self.blob.network.arch
+    }
+
+    /// int8 or `f32`.
+    pub fn precision(&self) -> Precision {
+        self.precision
+    }
+
+    /// Derived sizes.
+    pub fn dims(&self) -> &Dims {
+        &self.dims
+    }
+
+    /// The MFSC configuration.
+    pub fn mfsc_config(&self) -> MfscConfig {
+        let m = self.blob.mfsc;
+        MfscConfig::new(m.sample_rate, m.fps, m.ratio)
+            .with_bands(m.bands)
+            .with_window_ms(m.window_ms)
+            .with_freq_range(m.f_lo, m.f_hi)
+    }
+
+    /// The MFSC frame geometry.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    /// The network.
+    pub fn network(&self) -> &Network<'a> {
+        &self.blob.network
+    }
+
+    /// Z-scores one MFSC frame in place: `(x − mean) / std` per band, in `f32`, as the host did
+    /// for training.
+    pub fn normalise(&self, bands: &mut [f32]) {
+        for (b, x) in bands.iter_mut().enumerate() {
+            *x = (*x - f32_at(self.blob.zscore.mean, b)) / f32_at(self.blob.zscore.std, b);
+        }
+    }
+
+    /// Shape-space landmarks (`x0, y0, …`, pixels of the model's frame) of PCA parameters `b`:
+    /// `mean + Σᵢ bᵢ · basisᵢ`, in `f32`, components in order.
+    pub fn reconstruct(&self, b: &[f32], out: &mut [f32; 2 * LANDMARK_COUNT]) {
+        let s = self.blob.shape;
+        for (c, x) in out.iter_mut().enumerate() {
+            *x = f32_at(s.mean, c);
+        }
+        for (i, &bi) in b.iter().take(usize::from(s.components)).enumerate() {
+            for (c, x) in out.iter_mut().enumerate() {
+                *x += bi * f32_at(s.basis, i * 2 * LANDMARK_COUNT + c);
+            }
+        }
+    }
+
+    /// Side of the shape-space frame in pixels (150).
+    pub fn frame_px(&self) -> f32 {
+        self.blob.shape.frame_px
+    }
+
+    /// Bytes of weights, biases and quantisation data (what stays in flash).
+    pub fn weight_bytes(&self) -> usize {
+        let net = &self.blob.network;
+        let p = |p: &Params<'_>| match *p {
+            Params::F32 { weights, bias } => weights.len() + bias.len(),
+            Params::Int8 {
+                weights,
+                bias,
+                scale,
+                requant,
+                table,
+            } => weights.len() + bias.len() + scale.len() + requant.len() + table.len(),
+        };
+        net.text
+            .iter()
+            .chain(&net.speech)
+            .map(|d| p(&d.params))
+            .sum::<usize>()
+            + net.conv.iter().map(|c| p(&c.params)).sum::<usize>()
+            + p(&net.output.params)
+    }
+}
+
+fn params_of(inputs: u32, outputs: u32) -> usize {
+    inputs as usize * outputs as usize + outputs as usize
+}
+
+fn check_dense(
+    layer: &Dense<'_>,
+    inputs: usize,
+    activation: Activation,
+    precision: Precision,
+) -> Result<(), Error> {
+    if layer.inputs as usize != inputs {
+        return Err(inconsistent("a dense layer's input width"));
+    }
+    if layer.outputs == 0 || layer.outputs > MAX_WIDTH || layer.inputs > MAX_WIDTH {
+        return Err(Error::UnsupportedPreset {
+            what: "dense layer width (1 to 65536)",
+        });
+    }
+    if layer.activation != activation {
+        return Err(Error::UnsupportedOperator {
+            what: match activation {
+                Activation::Tanh => "hidden layers must use tanh",
+                Activation::Linear => "the output layer must be linear",
+            },
+        });
+    }
+    check_params(
+        &layer.params,
+        inputs,
+        layer.outputs as usize,
+        activation == Activation::Tanh,
+        precision,
+    )
+}
+
+/// Checks a layer's numbers: `fan_in` weights per output channel, `outputs` channels.
+fn check_params(
+    params: &Params<'_>,
+    fan_in: usize,
+    outputs: usize,
+    tanh: bool,
+    precision: Precision,
+) -> Result<(), Error> {
+    match (*params, precision) {
+        (Params::F32 { weights, bias }, Precision::F32) => {
+            finite_f32s(weights, fan_in * outputs, "f32 weights")?;
+            finite_f32s(bias, outputs, "f32 bias")
+        }
+        (
+            Params::Int8 {
+                weights,
+                bias,
+                scale,
+                requant,
+                table,
+            },
+            Precision::Int8,
+        ) => {
+            if weights.len() != fan_in * outputs || bias.len() != 4 * outputs {
+                return Err(inconsistent("int8 weights or bias length"));
+            }
+            if weights.contains(&0x80) {
+                return Err(inconsistent(
+                    "int8 weight −128 (weights are symmetric, ±127)",
+                ));
+            }
+            finite_f32s(scale, outputs, "accumulator scales")?;
+            // The accumulator must not overflow: |Σ| ≤ 127² · fan_in + |bias|.
+            let worst = 127i64 * 127 * fan_in as i64;
+            let max_bias = (0..outputs)
+                .map(|o| i64::from(i32_at(bias, o)).abs())
+                .max()
+                .unwrap_or(0);
+            if worst + max_bias >= i64::from(i32::MAX) {
+                return Err(Error::UnsupportedPreset {
+                    what: "layer too wide for 32-bit accumulation",
+                });
+            }
+            if tanh {
+                if requant.len() != 5 * outputs || table.len() != 256 {
+                    return Err(inconsistent("requantisers or tanh table length"));
+                }
+                for o in 0..outputs {
+                    let r = requantizer(requant, o);
+                    if !r.is_valid() {
+                        return Err(inconsistent("a requantiser is out of range"));
+                    }
+                }
+                let monotonic = table.windows(2).all(|p| (p[0] as i8) <= (p[1] as i8));
+                if !monotonic || table.contains(&0x80) {
+                    return Err(inconsistent("tanh table is not a monotonic ±127 table"));
+                }
+            } else if !requant.is_empty() || !table.is_empty() {
+                return Err(inconsistent("the output layer has requantisers"));
+            }
+            Ok(())
+        }
+        _ => Err(inconsistent("layers mix int8 and f32")),
+    }
+}
+
+/// The `o`-th requantiser of a layer's `requant` bytes.
+#[inline]
+pub(crate) fn requantizer(requant: &[u8], o: usize) -> Requantizer {
+    match requant.get(5 * o..5 * o + 5) {
+        Some(&[a, b, c, d, s]) => Requantizer {
+            multiplier: i32::from_le_bytes([a, b, c, d]),
+            shift: s,
+        },
+        _ => Requantizer {
+            multiplier: 0,
+            shift: 1,
+        },
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod testing;
+
+#[cfg(test)]
+mod tests {
+    use super::testing::{Lcg, TestModel, encode_vec};
+    use super::*;
+
+    fn all_models() -> std::vec::Vec<TestModel> {
+        let mut v = std::vec::Vec::new();
+        for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
+            for int8 in [true, false] {
+                v.push(TestModel::new(arch, int8, 5));
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn models_round_trip_and_borrow_their_bytes() {
+        for t in all_models() {
+            let bytes = t.bytes();
+            let m = Model::from_bytes(&bytes).unwrap();
+            assert_eq!(m.blob(), &t.blob());
+            assert_eq!(m.arch(), t.arch);
+            assert_eq!(
+                m.precision(),
+                if t.int8 {
+                    Precision::Int8
+                } else {
+                    Precision::F32
+                }
+            );
+            // Zero copy: the weights are slices of the file.
+            let range = bytes.as_ptr_range();
+            let (Params::Int8 { weights, .. } | Params::F32 { weights, .. }) =
+                m.network().output.params;
+            assert!(range.contains(&weights.as_ptr()));
+            let d = m.dims();
+            assert_eq!((d.components, d.output_frames, d.audio_rows), (4, 3, 12));
+            if t.arch.uses_audio() {
+                assert_eq!(d.conv_lengths, [34, 16, 12, 6]);
+            }
+        }
+    }
+
+    #[test]
+    fn header_faults_are_named() {
+        let t = TestModel::new(Arch::Multimodal, true, 1);
+        let good = t.bytes();
+        let mut b = good.clone();
+        b[0] = b'X';
+        assert_eq!(Model::from_bytes(&b), Err(Error::ModelBadMagic));
+        assert_eq!(Model::from_bytes(b"PK\x03\x04"), Err(Error::ModelBadMagic));
+        let mut b = good.clone();
+        b[4] = 9;
+        assert_eq!(
+            Model::from_bytes(&b),
+            Err(Error::ModelVersion {
+                found: 9,
+                supported: 1
+            })
+        );
+        for cut in [0, 3, 15, 16, 17, good.len() / 2, good.len() - 1] {
+            assert!(
+                matches!(
+                    Model::from_bytes(&good[..cut]),
+                    Err(Error::ModelTruncated { .. })
+                ),
+                "cut at {cut}"
+            );
+        }
+        let mut b = good.clone();
+        b.push(0);
+        assert_eq!(
+            Model::from_bytes(&b),
+            Err(Error::ModelInconsistent {
+                what: "bytes after the payload"
+            })
+        );
+        let mut b = good.clone();
+        let last = b.len() - 1;
+        b[last] ^= 1;
+        assert!(matches!(
+            Model::from_bytes(&b),
+            Err(Error::ModelChecksum { .. })
+        ));
+        // A payload that is not a model, with a valid checksum.
+        let mut b = good[..HEADER_LEN].to_vec();
+        b.extend([0xFF; 40]);
+        b[8..12].copy_from_slice(&40u32.to_le_bytes());
+        let crc = crc32(&b[HEADER_LEN..]);
+        b[12..16].copy_from_slice(&crc.to_le_bytes());
+        assert_eq!(Model::from_bytes(&b), Err(Error::ModelCorrupt));
+        let msg = std::format!(
+            "{}",
+            Error::ModelChecksum {
+                stored: 1,
+                computed: 2
+            }
+        );
+        assert!(msg.contains("damaged"), "{msg}");
+    }
+
+    #[test]
+    fn inconsistent_models_are_refused() {
+        let t = TestModel::new(Arch::Multimodal, true, 2);
+        let check = |edit: &dyn Fn(&mut Blob<'_>), want: fn(&Error) -> bool| {
+            let mut blob = t.blob();
+            edit(&mut blob);
+            let bytes = encode_vec(&blob);
+            let got = Model::from_bytes(&bytes);
+            assert!(matches!(&got, Err(e) if want(e)), "{got:?}");
+        };
+        let inc = |e: &Error| matches!(e, Error::ModelInconsistent { .. });
+        check(&|b| b.network.output.outputs = 11, inc);
+        check(&|b| b.windows.output = 4, inc);
+        check(&|b| b.windows.audio = 10, inc);
+        check(&|b| b.phones = "aa ae", inc);
+        check(&|b| b.landmarks = 68, inc);
+        check(&|b| b.shape.components = 5, inc);
+        check(&|b| b.zscore.std = &[0; 160], inc);
+        check(&|b| b.network.conv[1].channels = 5, inc);
+        check(&|b| b.network.speech[0].inputs = 35, inc);
+        check(&|b| b.network.arch = Arch::Speech, inc);
+        check(&|b| b.network.audio_inv_scale = f32::NAN, inc);
+        check(
+            &|b| {
+                if let Params::Int8 { table, .. } = &mut b.network.text[0].params {
+                    *table = &[0u8; 255];
+                }
+            },
+            inc,
+        );
+        check(
+            &|b| {
+                if let Params::Int8 { requant, .. } = &mut b.network.text[1].params {
+                    *requant = &[0u8; 40]; // shift 0
+                }
+            },
+            inc,
+        );
+        let f = TestModel::new(Arch::Multimodal, false, 2);
+        let mut mixed = t.blob();
+        mixed.network.speech[0].params = f.blob().network.speech[0].params;
+        let bytes = encode_vec(&mixed);
+        assert_eq!(
+            Model::from_bytes(&bytes),
+            Err(Error::ModelInconsistent {
+                what: "layers mix int8 and f32"
+            })
+        );
+        check(
+            &|b| b.network.text[0].activation = Activation::Linear,
+            |e| matches!(e, Error::UnsupportedOperator { .. }),
+        );
+        check(&|b| b.windows.phones = 65, |e| {
+            matches!(e, Error::UnsupportedPreset { .. })
+        });
+        check(&|b| b.mfsc.sample_rate = 12_345, |e| {
+            matches!(e, Error::UnsupportedSampleRate { rate: 12_345 })
+        });
+    }
+
+    #[test]
+    fn unknown_enum_variants_are_unsupported_operators() {
+        // The architecture is the first field of `network`; find it by re-encoding with each
+        // variant and patching the byte that differs to an unknown variant.
+        let t = TestModel::new(Arch::Speech, true, 3);
+        let a = t.bytes();
+        let mut blob = t.blob();
+        blob.network.arch = Arch::Text;
+        let b = encode_vec(&blob);
+        let at = (HEADER_LEN..a.len()).find(|&i| a[i] != b[i]).unwrap();
+        let mut bad = a.clone();
+        bad[at] = 7;
+        let crc = crc32(&bad[HEADER_LEN..]);
+        bad[12..16].copy_from_slice(&crc.to_le_bytes());
+        assert!(matches!(
+            Model::from_bytes(&bad),
+            Err(Error::UnsupportedOperator { .. })
+        ));
+    }
+
+    #[test]
+    fn random_damage_never_panics() {
+        // Mutations behind a valid checksum reach the decoder and the checks.
+        let t = TestModel::new(Arch::Multimodal, true, 4);
+        let good = t.bytes();
+        let mut rng = Lcg(99);
+        let mut loaded = 0;
+        for _ in 0..3000 {
+            let mut b = good.clone();
+            for _ in 0..1 + rng.next() % 4 {
+                let i = HEADER_LEN + rng.next() as usize % (b.len() - HEADER_LEN);
+                b[i] = rng.next() as u8;
+            }
+            let crc = crc32(&b[HEADER_LEN..]);
+            b[12..16].copy_from_slice(&crc.to_le_bytes());
+            if Model::from_bytes(&b).is_ok() {
+                loaded += 1;
+            }
+        }
+        // Most single-byte changes land in weights, which are any value but −128.
+        assert!(loaded > 100, "{loaded}");
+    }
+}
