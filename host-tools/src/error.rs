@@ -72,6 +72,20 @@ pub enum Error {
         /// Its value (`NaN`, `inf` or `-inf`).
         value: f32,
     },
+    /// The audio's sample rate is not the model's.
+    #[error(
+        "{}: {file} Hz audio, but the model was trained at {model} Hz: resample it \
+         (`sox IN -r {model} OUT.wav`)",
+        path.display()
+    )]
+    ModelRate {
+        /// The audio file.
+        path: PathBuf,
+        /// Its rate.
+        file: u32,
+        /// The model's rate.
+        model: u32,
+    },
     /// The runtime refused the input or the configuration.
     #[error("{}: {source}", path.display())]
     Runtime {

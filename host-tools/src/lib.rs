@@ -15,16 +15,19 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod convert;
 pub mod corpus;
 mod error;
 pub mod eval;
 pub mod features;
 pub mod labels;
 pub mod landmarks;
+pub mod parity;
 pub mod plot;
 pub mod prepare;
 pub mod progress;
 pub mod report;
+pub mod runtime;
 pub mod shape;
 #[cfg(feature = "train")]
 pub mod study;

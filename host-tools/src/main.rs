@@ -101,6 +101,48 @@ enum Command {
         #[command(subcommand)]
         command: CorpusCommand,
     },
+    /// Convert trained weights (a `speechface train` run folder) into a runtime model file.
+    Convert {
+        /// A run folder (run.json + best.bpk; needs feature `train`).
+        input: PathBuf,
+        /// The pipeline the model was trained with (pipeline.json, or its prepared folder).
+        #[arg(long)]
+        pipeline: PathBuf,
+        /// Output model file (.sfm).
+        #[arg(long)]
+        out: PathBuf,
+        /// Storage precision.
+        #[arg(long, value_enum, default_value = "int8")]
+        quant: speechface_host::convert::Quant,
+        /// Prepared data for the int8 activation scales (default: the pipeline's folder).
+        #[arg(long)]
+        calibrate: Option<PathBuf>,
+        /// At most this many calibration frames (spread over the training split).
+        #[arg(long, default_value_t = 4000)]
+        calibration_frames: usize,
+        /// Name written into the model (default: the output file's stem).
+        #[arg(long)]
+        name: Option<String>,
+        /// Also write the report as JSON here.
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
+    /// Check that the runtime (f32 and int8) computes what the float reference computed;
+    /// exits non-zero when a bound is exceeded.
+    #[cfg(feature = "train")]
+    Parity {
+        /// The model file (.sfm).
+        model: PathBuf,
+        /// The float reference: the run folder it was converted from.
+        #[arg(long)]
+        reference: PathBuf,
+        /// Prepared data (its test split, or all of it when it has none).
+        #[arg(long)]
+        data: PathBuf,
+        /// Also write the report as JSON here.
+        #[arg(long)]
+        report: Option<PathBuf>,
+    },
     /// Run the main job on a bundled real clip (CMU ARCTIC a0009). No face model is shipped yet,
     /// so for now this runs the audio front-end only and says so.
     Demo {
@@ -247,8 +289,109 @@ fn main() -> ExitCode {
     }
 }
 
+fn write_json(
+    path: &std::path::Path,
+    value: &impl serde::Serialize,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
+}
+
 fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
     match command {
+        Command::Convert {
+            input,
+            pipeline,
+            out,
+            quant,
+            calibrate,
+            calibration_frames,
+            name,
+            report,
+        } => {
+            use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
+            let pipe = convert::read_pipeline(&pipeline)?;
+            let (net, provenance) = convert::import(&input)?;
+            net.check(&pipe)?;
+            let parts = PipelineParts::from_pipeline(&pipe)?;
+            let prepared = match quant {
+                Quant::F32 => None,
+                Quant::Int8 => {
+                    let dir = calibrate.unwrap_or_else(|| {
+                        if pipeline.is_dir() {
+                            pipeline.clone()
+                        } else {
+                            pipeline.parent().map(PathBuf::from).unwrap_or_default()
+                        }
+                    });
+                    Some(speechface_host::prepare::Prepared::read(&dir).map_err(|e| {
+                        format!("{e} (int8 calibration reads prepared data: pass `--calibrate PREPARED`)")
+                    })?)
+                }
+            };
+            let cal = prepared.as_ref().map(|p| Calibration {
+                prepared: p,
+                frames: calibration_frames,
+            });
+            let name = name.unwrap_or_else(|| {
+                out.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "speechface model".into())
+            });
+            let meta = Meta {
+                name,
+                provenance: format!(
+                    "{provenance}; converted by speechface {} ({:?})",
+                    env!("CARGO_PKG_VERSION"),
+                    quant
+                ),
+            };
+            let converted = convert::convert(&net, &parts, quant, cal.as_ref(), &meta)?;
+            std::fs::write(&out, &converted.bytes)
+                .map_err(|e| format!("{}: {e}", out.display()))?;
+            println!(
+                "{}
+wrote {}",
+                converted.report,
+                out.display()
+            );
+            if let Some(r) = report {
+                write_json(&r, &converted.report)?;
+            }
+            Ok(())
+        }
+        #[cfg(feature = "train")]
+        Command::Parity {
+            model,
+            reference,
+            data,
+            report,
+        } => {
+            use speechface_host::parity;
+            let bytes = speechface_host::runtime::read_model(&model)?;
+            let m = speechface_host::runtime::open(&model, &bytes)?;
+            let reference = parity::BurnReference::load(&reference)?;
+            let prepared = speechface_host::prepare::Prepared::read(&data)?;
+            let samples = parity::samples_of(&prepared);
+            let r = parity::compare(
+                &model.display().to_string(),
+                &m,
+                &reference,
+                &prepared,
+                &samples,
+                true,
+            )?;
+            println!("{r}");
+            if let Some(path) = report {
+                write_json(&path, &r)?;
+            }
+            if r.passed() {
+                Ok(())
+            } else {
+                Err("parity bounds exceeded (see the FAIL lines above)".into())
+            }
+        }
         #[cfg(feature = "train")]
         Command::Train {
             prepared,

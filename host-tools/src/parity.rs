@@ -1,0 +1,327 @@
+//! `speechface parity`: does the runtime compute what the desktop computed?
+//!
+//! Runs the float reference (burn for `speechface train` runs), the runtime's `f32` path and its
+//! int8 path on the same windows, and compares, per path: the raw PCA outputs (max and mean
+//! absolute error, and the largest relative error `|a − r| / max(|r|, 1 px)`), the landmarks
+//! after the temporal mean and the shape model (max and mean deviation in px, 150 px frame), and,
+//! where the data has landmarks, the shape-space MSE against the truth.
+//!
+//! # Bounds
+//! - runtime `f32` vs reference: relative error ≤ 1e-4 on every output;
+//! - runtime int8 vs reference: landmark deviation ≤ 0.5 px, and shape-space MSE against truth at
+//!   most 2% above the reference's.
+
+use serde::Serialize;
+use speechface::model::{Model, Precision};
+
+use crate::convert::{self, ConvertError, FloatNet, Meta, PipelineParts, Quant};
+use crate::eval;
+use crate::prepare::{Part, Prepared};
+use crate::shape::DIM;
+
+/// Bound on the `f32` path's relative error.
+pub const F32_RELATIVE: f64 = 1e-4;
+/// Bound on the int8 path's landmark deviation, px.
+pub const INT8_LANDMARK_PX: f64 = 0.5;
+/// Bound on the int8 path's shape-space MSE, relative to the reference's.
+pub const INT8_SHAPE_MSE_RATIO: f64 = 1.02;
+
+/// A float model to compare against.
+pub trait Reference {
+    /// What it is (for the report).
+    fn describe(&self) -> String;
+    /// Its weights, as converted.
+    fn float_net(&self) -> &FloatNet;
+    /// Its `[Kv, k]` PCA windows (pixels) at `samples`, row-major.
+    fn predict(&self, prepared: &Prepared, samples: &[(usize, usize)]) -> Vec<f32>;
+}
+
+/// One path's figures against the reference.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PathFigures {
+    /// `runtime f32` or `runtime int8`.
+    pub path: String,
+    /// Max absolute error of the raw outputs (px).
+    pub pca_max_abs: f64,
+    /// Mean absolute error of the raw outputs (px).
+    pub pca_mean_abs: f64,
+    /// Largest `|a − r| / max(|r|, 1)`.
+    pub max_relative: f64,
+    /// Largest landmark deviation (px).
+    pub landmark_max_px: f64,
+    /// Mean landmark deviation (px).
+    pub landmark_mean_px: f64,
+    /// Shape-space MSE against the truth (px² per landmark), where there is truth.
+    pub shape_mse: Option<f64>,
+}
+
+/// A bound and whether it held.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Check {
+    /// What is bounded.
+    pub what: String,
+    /// Measured.
+    pub value: f64,
+    /// Limit.
+    pub limit: f64,
+    /// `value ≤ limit`.
+    pub ok: bool,
+}
+
+/// The whole comparison.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParityReport {
+    /// The model file's name.
+    pub model: String,
+    /// The reference.
+    pub reference: String,
+    /// Frames compared.
+    pub frames: usize,
+    /// The reference's shape-space MSE against the truth.
+    pub reference_shape_mse: Option<f64>,
+    /// Per runtime path.
+    pub paths: Vec<PathFigures>,
+    /// The bounds.
+    pub checks: Vec<Check>,
+}
+
+impl ParityReport {
+    /// Whether every bound held.
+    pub fn passed(&self) -> bool {
+        self.checks.iter().all(|c| c.ok)
+    }
+}
+
+impl std::fmt::Display for ParityReport {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        writeln!(
+            f,
+            "model: {}\nreference: {}\nframes: {}",
+            self.model, self.reference, self.frames
+        )?;
+        if let Some(m) = self.reference_shape_mse {
+            writeln!(f, "reference shape MSE vs truth: {m:.4} px²")?;
+        }
+        writeln!(
+            f,
+            "{:<14} {:>11} {:>11} {:>11} {:>10} {:>10} {:>10}",
+            "path", "PCA max", "PCA mean", "max rel", "lm max px", "lm mean", "shape MSE"
+        )?;
+        for p in &self.paths {
+            writeln!(
+                f,
+                "{:<14} {:>11.3e} {:>11.3e} {:>11.3e} {:>10.4} {:>10.4} {:>10}",
+                p.path,
+                p.pca_max_abs,
+                p.pca_mean_abs,
+                p.max_relative,
+                p.landmark_max_px,
+                p.landmark_mean_px,
+                p.shape_mse.map_or("-".into(), |m| format!("{m:.4}"))
+            )?;
+        }
+        for c in &self.checks {
+            writeln!(
+                f,
+                "{} {}: {:.4e} (limit {:.4e})",
+                if c.ok { "ok  " } else { "FAIL" },
+                c.what,
+                c.value,
+                c.limit
+            )?;
+        }
+        write!(
+            f,
+            "{}",
+            if self.passed() {
+                "parity: pass"
+            } else {
+                "parity: FAIL"
+            }
+        )
+    }
+}
+
+fn landmarks(prepared: &Prepared, samples: &[(usize, usize)], windows: &[f32]) -> Vec<Vec<f64>> {
+    eval::temporal_mean(prepared, samples, windows)
+        .iter()
+        .map(|b| prepared.pipeline.shape.reconstruct(b))
+        .collect()
+}
+
+fn figures(
+    name: &str,
+    prepared: &Prepared,
+    samples: &[(usize, usize)],
+    reference: &[f32],
+    reference_lm: &[Vec<f64>],
+    got: &[f32],
+    truth: bool,
+) -> PathFigures {
+    let (mut max, mut sum, mut rel) = (0f64, 0f64, 0f64);
+    for (&a, &r) in got.iter().zip(reference) {
+        let e = (f64::from(a) - f64::from(r)).abs();
+        max = max.max(e);
+        sum += e;
+        rel = rel.max(e / f64::from(r).abs().max(1.0));
+    }
+    let lm = landmarks(prepared, samples, got);
+    let (mut lmax, mut lsum, mut ln) = (0f64, 0f64, 0usize);
+    for (a, r) in lm.iter().zip(reference_lm) {
+        for p in 0..DIM / 2 {
+            let d = ((a[2 * p] - r[2 * p]).powi(2) + (a[2 * p + 1] - r[2 * p + 1]).powi(2)).sqrt();
+            lmax = lmax.max(d);
+            lsum += d;
+            ln += 1;
+        }
+    }
+    let shape_mse = truth.then(|| {
+        let frames = eval::temporal_mean(prepared, samples, got);
+        eval::figures(prepared, samples, &frames).shape_mse
+    });
+    PathFigures {
+        path: name.into(),
+        pca_max_abs: max,
+        pca_mean_abs: sum / got.len().max(1) as f64,
+        max_relative: rel,
+        landmark_max_px: lmax,
+        landmark_mean_px: lsum / ln.max(1) as f64,
+        shape_mse,
+    }
+}
+
+/// Compares `model` (int8 or f32) and an `f32` transcription of the reference's weights with the
+/// reference, on `samples` of `prepared` (`truth`: whether the samples have landmarks).
+pub fn compare(
+    model_name: &str,
+    model: &Model<'_>,
+    reference: &dyn Reference,
+    prepared: &Prepared,
+    samples: &[(usize, usize)],
+    truth: bool,
+) -> Result<ParityReport, ConvertError> {
+    let float = convert::convert(
+        reference.float_net(),
+        &PipelineParts::from_blob(model.blob()),
+        Quant::F32,
+        None,
+        &Meta {
+            name: "parity f32".into(),
+            provenance: "f32 transcription of the reference".into(),
+        },
+    )?;
+    let f32_model = Model::from_bytes(&float.bytes).map_err(ConvertError::Runtime)?;
+    let want = reference.predict(prepared, samples);
+    let want_lm = landmarks(prepared, samples, &want);
+    let run = |m: &Model<'_>| {
+        crate::runtime::predict(m, prepared, samples).map_err(ConvertError::Runtime)
+    };
+    let mut paths = vec![figures(
+        "runtime f32",
+        prepared,
+        samples,
+        &want,
+        &want_lm,
+        &run(&f32_model)?,
+        truth,
+    )];
+    if model.precision() == Precision::Int8 {
+        paths.push(figures(
+            "runtime int8",
+            prepared,
+            samples,
+            &want,
+            &want_lm,
+            &run(model)?,
+            truth,
+        ));
+    }
+    let reference_shape_mse = truth.then(|| {
+        let frames = eval::temporal_mean(prepared, samples, &want);
+        eval::figures(prepared, samples, &frames).shape_mse
+    });
+    let mut checks = vec![Check {
+        what: "runtime f32 relative error vs reference".into(),
+        value: paths[0].max_relative,
+        limit: F32_RELATIVE,
+        ok: paths[0].max_relative <= F32_RELATIVE,
+    }];
+    if let Some(p) = paths.get(1) {
+        checks.push(Check {
+            what: "runtime int8 landmark deviation vs reference (px)".into(),
+            value: p.landmark_max_px,
+            limit: INT8_LANDMARK_PX,
+            ok: p.landmark_max_px <= INT8_LANDMARK_PX,
+        });
+        if let (Some(m), Some(r)) = (p.shape_mse, reference_shape_mse) {
+            let limit = INT8_SHAPE_MSE_RATIO * r;
+            checks.push(Check {
+                what: "runtime int8 shape MSE vs truth (px²)".into(),
+                value: m,
+                limit,
+                ok: m <= limit,
+            });
+        }
+    }
+    Ok(ParityReport {
+        model: model_name.into(),
+        reference: reference.describe(),
+        frames: samples.len(),
+        reference_shape_mse,
+        paths,
+        checks,
+    })
+}
+
+/// The frames of `prepared` to compare: the test split, or all frames when it has none.
+pub fn samples_of(prepared: &Prepared) -> Vec<(usize, usize)> {
+    let test = prepared.samples(Part::Test);
+    if !test.is_empty() {
+        return test;
+    }
+    [Part::Val, Part::Train]
+        .iter()
+        .flat_map(|&p| prepared.samples(p))
+        .collect()
+}
+
+#[cfg(feature = "train")]
+mod burn_reference {
+    use super::*;
+    use crate::train::inference::Run;
+
+    /// A `speechface train` run as the reference.
+    pub struct BurnReference {
+        /// The run.
+        pub run: Run,
+        /// Its weights.
+        pub net: FloatNet,
+    }
+
+    impl BurnReference {
+        /// Loads the run in `dir`.
+        pub fn load(dir: &std::path::Path) -> Result<BurnReference, ConvertError> {
+            let (net, run) = crate::convert::burn::import(dir)?;
+            Ok(BurnReference { run, net })
+        }
+    }
+
+    impl Reference for BurnReference {
+        fn describe(&self) -> String {
+            format!(
+                "burn run {} (best epoch {})",
+                self.run.dir.display(),
+                self.run.info.best_epoch
+            )
+        }
+        fn float_net(&self) -> &FloatNet {
+            &self.net
+        }
+        fn predict(&self, prepared: &Prepared, samples: &[(usize, usize)]) -> Vec<f32> {
+            self.run.predict(prepared, samples)
+        }
+    }
+}
+
+#[cfg(feature = "train")]
+pub use burn_reference::BurnReference;

@@ -1,0 +1,101 @@
+//! Train → convert → parity on the tiny GRID-like fixture (feature `train`): the runtime's f32
+//! path reproduces burn to 1e-4, its int8 path stays within the landmark and MSE bounds, for all
+//! three modes.
+#![cfg(feature = "train")]
+
+use speechface::model::{Arch, Model, Precision};
+use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
+use speechface_host::parity::{self, BurnReference};
+use speechface_host::prepare::Prepared;
+use speechface_host::train::model::{Arch as TrainArch, Sizes};
+use speechface_host::train::training::{DeviceChoice, TrainOptions, train};
+use speechface_tests::fixtures::{self, tempdir};
+
+fn sizes() -> Sizes {
+    let mut s = Sizes::tiny();
+    s.text_hidden = vec![32, 32];
+    s.speech_hidden = vec![32];
+    s.conv[0].filters = 8;
+    s.conv[1].filters = 8;
+    s.dropout = 0.0;
+    s
+}
+
+#[test]
+fn trained_models_convert_and_keep_parity_in_every_mode() {
+    let (prep, _) = fixtures::prepared_grid("parity");
+    let p = Prepared::read(&prep).unwrap();
+    for (arch, want) in [
+        (TrainArch::Multimodal, Arch::Multimodal),
+        (TrainArch::Speech, Arch::Speech),
+        (TrainArch::Text, Arch::Text),
+    ] {
+        let run = tempdir(&format!("parity-{}", arch.name()));
+        let mut o = TrainOptions::new(arch, sizes());
+        o.epochs = 25;
+        o.patience = 1000;
+        o.batch = 16;
+        o.learning_rate = 3e-3;
+        o.seed = 9;
+        o.device = DeviceChoice::Flex;
+        train(&prep, &run, &o, false, false).unwrap();
+
+        let reference = BurnReference::load(&run).unwrap();
+        let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();
+        let meta = Meta {
+            name: format!("fixture {}", arch.name()),
+            provenance: "tests/tests/convert_parity.rs".into(),
+        };
+        // int8 without calibration data is refused with the fix in the message.
+        let e = convert::convert(&reference.net, &parts, Quant::Int8, None, &meta).unwrap_err();
+        assert!(e.to_string().contains("--calibrate"), "{e}");
+        let cal = Calibration {
+            prepared: &p,
+            frames: 2000,
+        };
+        let int8 =
+            convert::convert(&reference.net, &parts, Quant::Int8, Some(&cal), &meta).unwrap();
+        let f32 = convert::convert(&reference.net, &parts, Quant::F32, None, &meta).unwrap();
+        let r = &int8.report;
+        assert_eq!(r.file_bytes, int8.bytes.len());
+        assert!(r.calibration_frames > 0);
+        let pre_tanh = r
+            .tensors
+            .iter()
+            .filter(|t| t.name.contains("pre-tanh"))
+            .count();
+        let expected_layers = match want {
+            Arch::Multimodal => 2 + 2 + 1,
+            Arch::Speech => 2 + 1,
+            Arch::Text => 2,
+        };
+        assert_eq!(pre_tanh, expected_layers, "{:?}", r.tensors);
+        assert!(
+            r.tensors.iter().all(
+                |t| t.scale > 0.0 && t.scale <= convert::t_sat() / 127.0 + 1e-12
+                    || t.name.starts_with("mfsc")
+            ),
+            "{:?}",
+            r.tensors
+        );
+        assert!(
+            f32.bytes.len() > 3 * int8.report.weight_bytes,
+            "f32 weights are 4 bytes each"
+        );
+
+        let m = Model::from_bytes(&int8.bytes).unwrap();
+        assert_eq!((m.arch(), m.precision()), (want, Precision::Int8));
+        let samples = parity::samples_of(&p);
+        let report = parity::compare("int8", &m, &reference, &p, &samples, true).unwrap();
+        println!("{}\n{report}\n", int8.report);
+        assert_eq!(report.paths.len(), 2);
+        assert!(report.passed(), "{report}");
+        // The f32 model file alone: one path, still bit-close.
+        let mf = Model::from_bytes(&f32.bytes).unwrap();
+        let rf = parity::compare("f32", &mf, &reference, &p, &samples, true).unwrap();
+        assert_eq!(rf.paths.len(), 1);
+        assert!(rf.passed(), "{rf}");
+        // The runtime's int8 output is not the float output: the comparison can fail.
+        assert!(report.paths[1].pca_max_abs > report.paths[0].pca_max_abs);
+    }
+}
