@@ -129,16 +129,18 @@ enum Command {
     },
     /// Check that the runtime (f32 and int8) computes what the float reference computed;
     /// exits non-zero when a bound is exceeded.
-    #[cfg(feature = "train")]
+    #[cfg(any(feature = "train", feature = "onnx"))]
     Parity {
         /// The model file (.sfm).
         model: PathBuf,
-        /// The float reference: the run folder it was converted from.
+        /// The float reference: the run folder (feature `train`) or ONNX file (feature `onnx`)
+        /// it was converted from.
         #[arg(long)]
         reference: PathBuf,
-        /// Prepared data (its test split, or all of it when it has none).
-        #[arg(long)]
-        data: PathBuf,
+        /// Prepared data (its test split, or all of it when it has none), or WAV files (phones
+        /// from STEM.lab / STEM.TextGrid / STEM.tsv beside each; no truth, so no MSE).
+        #[arg(long, num_args = 1.., required = true)]
+        data: Vec<PathBuf>,
         /// Also write the report as JSON here.
         #[arg(long)]
         report: Option<PathBuf>,
@@ -312,7 +314,7 @@ fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
         } => {
             use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
             let pipe = convert::read_pipeline(&pipeline)?;
-            let (net, provenance) = convert::import(&input)?;
+            let (net, provenance) = convert::import(&input, usize::from(pipe.mfsc.bands))?;
             net.check(&pipe)?;
             let parts = PipelineParts::from_pipeline(&pipe)?;
             let prepared = match quant {
@@ -330,7 +332,7 @@ fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                     })?)
                 }
             };
-            let cal = prepared.as_ref().map(|p| Calibration {
+            let cal = prepared.as_ref().map(|p| Calibration::Prepared {
                 prepared: p,
                 frames: calibration_frames,
             });
@@ -361,7 +363,7 @@ wrote {}",
             }
             Ok(())
         }
-        #[cfg(feature = "train")]
+        #[cfg(any(feature = "train", feature = "onnx"))]
         Command::Parity {
             model,
             reference,
@@ -371,17 +373,55 @@ wrote {}",
             use speechface_host::parity;
             let bytes = speechface_host::runtime::read_model(&model)?;
             let m = speechface_host::runtime::open(&model, &bytes)?;
-            let reference = parity::BurnReference::load(&reference)?;
-            let prepared = speechface_host::prepare::Prepared::read(&data)?;
+            let reference: Box<dyn parity::Reference> = if reference
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("onnx"))
+            {
+                #[cfg(feature = "onnx")]
+                {
+                    Box::new(speechface_host::convert::onnx::TractModel::load(
+                        &reference,
+                        m.dims().bands,
+                    )?)
+                }
+                #[cfg(not(feature = "onnx"))]
+                return Err("an ONNX reference needs tract: rebuild with `--features onnx`".into());
+            } else {
+                #[cfg(feature = "train")]
+                {
+                    Box::new(parity::BurnReference::load(&reference)?)
+                }
+                #[cfg(not(feature = "train"))]
+                return Err("a burn run reference needs `--features train`".into());
+            };
+            let wavs = data
+                .iter()
+                .all(|d| d.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")));
+            let (prepared, truth) = if wavs {
+                (parity::prepared_from_recordings(&m, &data)?, false)
+            } else if let [dir] = &data[..] {
+                (speechface_host::prepare::Prepared::read(dir)?, true)
+            } else {
+                return Err("--data takes one prepared folder or WAV files".into());
+            };
             let samples = parity::samples_of(&prepared);
-            let r = parity::compare(
+            let mut r = parity::compare(
                 &model.display().to_string(),
                 &m,
-                &reference,
+                reference.as_ref(),
                 &prepared,
                 &samples,
-                true,
+                truth,
             )?;
+            if wavs {
+                let d = parity::animator_vs_batch(&m, &prepared, &data)?;
+                r.checks.push(parity::Check {
+                    what: "streaming animator vs batch windows, PCA (px)".into(),
+                    value: d,
+                    limit: 1e-4,
+                    ok: d <= 1e-4,
+                });
+            }
             println!("{r}");
             if let Some(path) = report {
                 write_json(&path, &r)?;

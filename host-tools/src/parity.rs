@@ -325,3 +325,187 @@ mod burn_reference {
 
 #[cfg(feature = "train")]
 pub use burn_reference::BurnReference;
+
+/// Phone labels beside a recording: the first of `STEM.lab`, `STEM_phone.lab`, `STEM.TextGrid`,
+/// `STEM.tsv` that exists.
+pub fn labels_beside(wav: &std::path::Path) -> Option<std::path::PathBuf> {
+    let stem = wav.file_stem()?.to_string_lossy().into_owned();
+    let dir = wav.parent()?;
+    ["lab", "TextGrid", "tsv"]
+        .iter()
+        .flat_map(|ext| [format!("{stem}.{ext}"), format!("{stem}_phone.{ext}")])
+        .map(|n| dir.join(n))
+        .find(|p| p.is_file())
+}
+
+/// Recordings as prepared data for `model`: its MFSC and z-scores, one utterance per file, each
+/// frame a sample; phones from the labels beside each file ([`labels_beside`]) when the model
+/// reads phones. No truth: targets are zeros.
+pub fn prepared_from_recordings(
+    model: &Model<'_>,
+    wavs: &[std::path::PathBuf],
+) -> Result<Prepared, Box<dyn std::error::Error>> {
+    use crate::prepare::{
+        MfscSettings, Pipeline, PreparedData, PreparedUtterance, Split, Windows, ZScore,
+    };
+    let b = model.blob();
+    let f32s = |bytes: &[u8]| -> Vec<f32> {
+        bytes
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect()
+    };
+    let k = usize::from(b.shape.components);
+    let mean64: Vec<f64> = f32s(b.shape.mean).iter().map(|&v| f64::from(v)).collect();
+    let basis: Vec<Vec<f64>> = f32s(b.shape.basis)
+        .chunks(DIM)
+        .map(|r| r.iter().map(|&v| f64::from(v)).collect())
+        .collect();
+    let pipeline = Pipeline {
+        format: "speechface-pipeline".into(),
+        version: crate::prepare::PIPELINE_VERSION,
+        mfsc: MfscSettings::from(model.mfsc_config()),
+        zscore: ZScore {
+            mean: f32s(b.zscore.mean),
+            std: f32s(b.zscore.std),
+        },
+        windows: Windows {
+            audio: usize::from(b.windows.audio),
+            phones: usize::from(b.windows.phones),
+            output: usize::from(b.windows.output),
+        },
+        phones: speechface::phones::PHONE_NAMES
+            .iter()
+            .map(|s| (*s).to_owned())
+            .collect(),
+        landmarks: DIM / 2,
+        shape: crate::shape::ShapeModel {
+            mean: mean64,
+            basis,
+            variances: vec![0.0; k],
+            total_variance: 0.0,
+            target_fraction: 0.0,
+            components_needed: k,
+            scale: 1.0,
+            offset: [0.0; 2],
+            aligned_mean: vec![0.0; DIM],
+        },
+        split: Split {
+            train: vec![],
+            val: vec![],
+            test: vec!["recordings".into()],
+        },
+        speaker_normalised: false,
+        corpus: "recordings given to parity".into(),
+    };
+    let config = model.mfsc_config();
+    let r = config.ratio as usize;
+    let bands = usize::from(config.bands);
+    let mut utterances = Vec::new();
+    for wav in wavs {
+        let audio = crate::wav::read(wav)?;
+        if audio.sample_rate != config.sample_rate {
+            return Err(crate::Error::ModelRate {
+                path: wav.clone(),
+                file: audio.sample_rate,
+                model: config.sample_rate,
+            }
+            .into());
+        }
+        let feats = crate::features::compute(&audio, &config)?;
+        let n = feats.frames();
+        let t = n.div_ceil(r);
+        let mut mfsc = Vec::with_capacity(t * r * bands);
+        for j in 0..t * r {
+            mfsc.extend(
+                feats
+                    .frame(j.min(n.saturating_sub(1)))
+                    .iter()
+                    .zip(&pipeline.zscore.mean)
+                    .zip(&pipeline.zscore.std)
+                    .map(|((v, m), s)| (v - m) / s),
+            );
+        }
+        let segments = match labels_beside(wav) {
+            Some(l) => crate::labels::read_any(&l)?,
+            None if model.arch().uses_phones() => {
+                return Err(format!(
+                    "{}: the model reads phones but there are no labels beside the file \
+                     (STEM.lab, STEM.TextGrid or STEM.tsv)",
+                    wav.display()
+                )
+                .into());
+            }
+            None => vec![],
+        };
+        let fps = f64::from(config.fps);
+        let phones = (0..t)
+            .map(|v| crate::labels::phone_at(&segments, (v as f64 + 0.5) / fps).index() as u8)
+            .collect();
+        utterances.push(PreparedUtterance {
+            id: wav.display().to_string(),
+            speaker: "recordings".into(),
+            emotion: crate::corpus::Emotion::Neutral,
+            part: Part::Test,
+            frames: t,
+            mfsc,
+            phones,
+            targets: vec![0.0; t * k],
+            shapes: vec![0.0; t * DIM],
+            pieces: vec![[0, t]],
+        });
+    }
+    Ok(Prepared {
+        pipeline,
+        data: PreparedData {
+            format: "speechface-prepared".into(),
+            version: crate::prepare::PIPELINE_VERSION,
+            utterances,
+        },
+    })
+}
+
+/// The streaming animator on each recording against the same model's batch windows and temporal
+/// mean: the largest PCA difference (px). The two compute the same sums, the batch mean in `f64`,
+/// so this is float rounding only.
+pub fn animator_vs_batch(
+    model: &Model<'_>,
+    prepared: &Prepared,
+    wavs: &[std::path::PathBuf],
+) -> Result<f64, Box<dyn std::error::Error>> {
+    let mut worst = 0f64;
+    for (u, wav) in wavs.iter().enumerate() {
+        let audio = crate::wav::read(wav)?;
+        let events = match labels_beside(wav) {
+            Some(l) => crate::runtime::events(&crate::labels::read_any(&l)?),
+            None => vec![],
+        };
+        let frames = crate::runtime::animate(
+            model,
+            &audio,
+            &events,
+            speechface::animator::Viewport::IDENTITY,
+            160,
+            |_| {},
+        )?;
+        let utt = &prepared.data.utterances[u];
+        let samples: Vec<(usize, usize)> = (0..utt.frames).map(|v| (u, v)).collect();
+        let windows = crate::runtime::predict(model, prepared, &samples)?;
+        let batch = eval::temporal_mean(prepared, &samples, &windows);
+        if frames.len() != batch.len() {
+            return Err(format!(
+                "{}: the animator gave {} frames, the batch {}",
+                wav.display(),
+                frames.len(),
+                batch.len()
+            )
+            .into());
+        }
+        for (f, b) in frames.iter().zip(&batch) {
+            for (x, y) in f.pca.iter().zip(b) {
+                worst = worst.max((f64::from(*x) - y).abs());
+            }
+        }
+    }
+    Ok(worst)
+}

@@ -24,6 +24,12 @@ fn sizes() -> Sizes {
 #[test]
 fn trained_models_convert_and_keep_parity_in_every_mode() {
     let (prep, _) = fixtures::prepared_grid("parity");
+    let src = prep.parent().unwrap().join(
+        prep.file_name()
+            .unwrap()
+            .to_string_lossy()
+            .replace("-prep-", "-src-"),
+    );
     let p = Prepared::read(&prep).unwrap();
     for (arch, want) in [
         (TrainArch::Multimodal, Arch::Multimodal),
@@ -49,7 +55,7 @@ fn trained_models_convert_and_keep_parity_in_every_mode() {
         // int8 without calibration data is refused with the fix in the message.
         let e = convert::convert(&reference.net, &parts, Quant::Int8, None, &meta).unwrap_err();
         assert!(e.to_string().contains("--calibrate"), "{e}");
-        let cal = Calibration {
+        let cal = Calibration::Prepared {
             prepared: &p,
             frames: 2000,
         };
@@ -97,5 +103,28 @@ fn trained_models_convert_and_keep_parity_in_every_mode() {
         assert!(rf.passed(), "{rf}");
         // The runtime's int8 output is not the float output: the comparison can fail.
         assert!(report.paths[1].pca_max_abs > report.paths[0].pca_max_abs);
+
+        // On recordings: the fixture's own 25 kHz clips (no labels beside them, so only the
+        // speech model runs); the streaming animator matches the batch windows.
+        let wav = src.join("audio_25k/s1/bbaf2n.wav");
+        if want == Arch::Speech {
+            let rec = parity::prepared_from_recordings(&m, std::slice::from_ref(&wav)).unwrap();
+            let s = parity::samples_of(&rec);
+            assert_eq!(s.len(), rec.data.utterances[0].frames);
+            let r = parity::compare("int8", &m, &reference, &rec, &s, false).unwrap();
+            assert!(r.passed() && r.reference_shape_mse.is_none(), "{r}");
+            let d = parity::animator_vs_batch(&m, &rec, std::slice::from_ref(&wav)).unwrap();
+            assert!(d < 1e-4, "{d}");
+        } else {
+            let e = parity::prepared_from_recordings(&m, std::slice::from_ref(&wav)).unwrap_err();
+            assert!(e.to_string().contains("no labels beside the file"), "{e}");
+        }
+        let e = parity::prepared_from_recordings(&m, &[speechface_tests::data("arctic_a0009.wav")])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("16000 Hz audio") && e.contains("25000 Hz"),
+            "{e}"
+        );
     }
 }

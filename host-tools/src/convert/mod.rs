@@ -16,6 +16,8 @@
 
 #[cfg(feature = "train")]
 pub mod burn;
+#[cfg(feature = "onnx")]
+pub mod onnx;
 
 use std::path::PathBuf;
 
@@ -593,6 +595,27 @@ impl PipelineParts {
         })
     }
 
+    /// A stand-in pipeline for benchmarks and tests that need a model file without a corpus:
+    /// z-scores of 0 ± 1, a mean shape at 75 px, the first `k` unit vectors as the basis.
+    pub fn placeholder(mfsc: MfscParams, windows: Windows, k: u16) -> PipelineParts {
+        let bands = usize::from(mfsc.bands);
+        let mut basis = vec![0f32; usize::from(k) * 2 * LANDMARK_COUNT];
+        for i in 0..usize::from(k).min(2 * LANDMARK_COUNT) {
+            basis[i * 2 * LANDMARK_COUNT + i] = 1.0;
+        }
+        PipelineParts {
+            mfsc,
+            mean: le(&vec![0.0; bands]),
+            std: le(&vec![1.0; bands]),
+            windows,
+            frame_px: crate::shape::FRAME_PX as f32,
+            components: k,
+            shape_mean: le(&[75.0; 2 * LANDMARK_COUNT]),
+            basis: le(&basis),
+            phones: PHONE_NAMES.join(" "),
+        }
+    }
+
     /// From an existing model file's blob (to re-convert against the same pipeline).
     pub fn from_blob(b: &Blob<'_>) -> PipelineParts {
         PipelineParts {
@@ -618,12 +641,17 @@ pub struct Meta {
     pub provenance: String,
 }
 
-/// Calibration data: prepared frames and which of them to use.
-pub struct Calibration<'a> {
-    /// Prepared data (its pipeline must be the model's).
-    pub prepared: &'a Prepared,
-    /// At most this many frames, spread evenly over the training split.
-    pub frames: usize,
+/// Calibration data for int8 conversion.
+pub enum Calibration<'a> {
+    /// Prepared frames (the training split; its pipeline must be the model's).
+    Prepared {
+        /// Prepared data.
+        prepared: &'a Prepared,
+        /// At most this many frames, spread evenly over the training split.
+        frames: usize,
+    },
+    /// Explicit input windows: phone indices per window frame and the z-scored audio window.
+    Windows(&'a [(Vec<u8>, Vec<f32>)]),
 }
 
 /// Inputs of one prepared frame: phone indices per window frame and the audio window.
@@ -686,22 +714,33 @@ pub fn convert(
                         .into(),
                 )
             })?;
-            let mut samples = cal.prepared.samples(Part::Train);
-            if samples.is_empty() {
-                samples = cal.prepared.samples(Part::Val);
-            }
-            let step = (samples.len() / cal.frames.max(1)).max(1);
-            let samples: Vec<_> = samples.into_iter().step_by(step).take(cal.frames).collect();
-            if samples.is_empty() {
+            let windows: Vec<(Vec<u8>, Vec<f32>)>;
+            let windows: &[(Vec<u8>, Vec<f32>)] = match cal {
+                Calibration::Windows(w) => w,
+                Calibration::Prepared { prepared, frames } => {
+                    let mut samples = prepared.samples(Part::Train);
+                    if samples.is_empty() {
+                        samples = prepared.samples(Part::Val);
+                    }
+                    let step = (samples.len() / (*frames).max(1)).max(1);
+                    windows = samples
+                        .into_iter()
+                        .step_by(step)
+                        .take(*frames)
+                        .map(|(u, v)| frame_inputs(prepared, u, v))
+                        .collect();
+                    &windows
+                }
+            };
+            if windows.is_empty() {
                 return Err(ConvertError::Mismatch(
                     "the calibration data has no frames with landmarks".into(),
                 ));
             }
-            calibration_frames = samples.len();
+            calibration_frames = windows.len();
             let mut seen: Vec<Seen> = Vec::new();
-            for &(u, v) in &samples {
-                let (phones, audio) = frame_inputs(cal.prepared, u, v);
-                net.forward_traced(&phones, &audio, Some(&mut seen));
+            for (phones, audio) in windows {
+                net.forward_traced(phones, audio, Some(&mut seen));
             }
             let mut slots = seen.into_iter();
             fn next_pre(
@@ -892,7 +931,9 @@ pub fn read_pipeline(path: &std::path::Path) -> Result<Pipeline, ConvertError> {
 }
 
 /// Loads a float network from a training run folder (feature `train`) or an ONNX file.
-pub fn import(input: &std::path::Path) -> Result<(FloatNet, String), ConvertError> {
+/// `bands`: the pipeline's MFSC bands (the ONNX importer needs the input length).
+pub fn import(input: &std::path::Path, bands: usize) -> Result<(FloatNet, String), ConvertError> {
+    let _ = bands;
     if input.is_dir() && input.join("run.json").is_file() {
         #[cfg(feature = "train")]
         {

@@ -39,7 +39,7 @@ pub const FORMAT_VERSION: u16 = 1;
 /// Header bytes before the payload.
 pub const HEADER_LEN: usize = 16;
 /// Largest layer width accepted.
-pub const MAX_WIDTH: u32 = 1 << 16;
+pub const MAX_WIDTH: u32 = 1 << 14;
 /// Largest audio window (audio frames), phone window and output window accepted.
 pub const MAX_WINDOWS: Windows = Windows {
     audio: 256,
@@ -127,11 +127,11 @@ fn u32_le(b: &[u8], at: usize) -> Option<u32> {
     }
 }
 
-fn finite_f32s(bytes: &[u8], n: usize, what: &'static str) -> Result<(), Error> {
-    if bytes.len() != 4 * n {
+fn finite_f32s(bytes: &[u8], n: u64, what: &'static str) -> Result<(), Error> {
+    if bytes.len() as u64 != 4 * n {
         return Err(inconsistent(what));
     }
-    if (0..n).all(|i| f32_at(bytes, i).is_finite()) {
+    if (0..bytes.len() / 4).all(|i| f32_at(bytes, i).is_finite()) {
         Ok(())
     } else {
         Err(Error::ModelInconsistent { what })
@@ -203,10 +203,14 @@ impl<'a> Model<'a> {
         let geometry = config.geometry()?;
         let bands = geometry.bands;
         let ratio = geometry.ratio;
-        finite_f32s(blob.zscore.mean, bands, "z-score means (one f32 per band)")?;
+        finite_f32s(
+            blob.zscore.mean,
+            bands as u64,
+            "z-score means (one f32 per band)",
+        )?;
         finite_f32s(
             blob.zscore.std,
-            bands,
+            bands as u64,
             "z-score deviations (one f32 per band)",
         )?;
         if (0..bands).any(|b| f32_at(blob.zscore.std, b) <= 0.0) {
@@ -247,8 +251,12 @@ impl<'a> Model<'a> {
         if k == 0 || k > 2 * LANDMARK_COUNT || !(s.frame_px.is_finite() && s.frame_px > 0.0) {
             return Err(inconsistent("shape model: components or frame size"));
         }
-        finite_f32s(s.mean, 2 * LANDMARK_COUNT, "mean shape (72 f32)")?;
-        finite_f32s(s.basis, k * 2 * LANDMARK_COUNT, "shape basis (k × 72 f32)")?;
+        finite_f32s(s.mean, 2 * LANDMARK_COUNT as u64, "mean shape (72 f32)")?;
+        finite_f32s(
+            s.basis,
+            (k * 2 * LANDMARK_COUNT) as u64,
+            "shape basis (k × 72 f32)",
+        )?;
 
         let net = &blob.network;
         let arch = net.arch;
@@ -489,7 +497,7 @@ fn check_dense(
     }
     if layer.outputs == 0 || layer.outputs > MAX_WIDTH || layer.inputs > MAX_WIDTH {
         return Err(Error::UnsupportedPreset {
-            what: "dense layer width (1 to 65536)",
+            what: "dense layer width (1 to 16384)",
         });
     }
     if layer.activation != activation {
@@ -519,8 +527,8 @@ fn check_params(
 ) -> Result<(), Error> {
     match (*params, precision) {
         (Params::F32 { weights, bias }, Precision::F32) => {
-            finite_f32s(weights, fan_in * outputs, "f32 weights")?;
-            finite_f32s(bias, outputs, "f32 bias")
+            finite_f32s(weights, fan_in as u64 * outputs as u64, "f32 weights")?;
+            finite_f32s(bias, outputs as u64, "f32 bias")
         }
         (
             Params::Int8 {
@@ -532,7 +540,7 @@ fn check_params(
             },
             Precision::Int8,
         ) => {
-            if weights.len() != fan_in * outputs || bias.len() != 4 * outputs {
+            if weights.len() as u64 != fan_in as u64 * outputs as u64 || bias.len() != 4 * outputs {
                 return Err(inconsistent("int8 weights or bias length"));
             }
             if weights.contains(&0x80) {
@@ -540,7 +548,7 @@ fn check_params(
                     "int8 weight −128 (weights are symmetric, ±127)",
                 ));
             }
-            finite_f32s(scale, outputs, "accumulator scales")?;
+            finite_f32s(scale, outputs as u64, "accumulator scales")?;
             // The accumulator must not overflow: |Σ| ≤ 127² · fan_in + |bias|.
             let worst = 127i64 * 127 * fan_in as i64;
             let max_bias = (0..outputs)

@@ -1,0 +1,154 @@
+//! ONNX import (feature `onnx`): PyTorch exports in `tests/data/onnx/` (made by
+//! `export_torch.py` there) import to the weights PyTorch ran, tract reproduces PyTorch's own
+//! outputs, the converted runtime model keeps parity with tract, and unmappable graphs are
+//! refused by name.
+#![cfg(feature = "onnx")]
+
+use speechface::model::{Arch, Model};
+use speechface_host::convert::onnx::{TractModel, import};
+use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
+use speechface_host::parity;
+use speechface_host::prepare::Prepared;
+use speechface_tests::{data, fixtures};
+
+struct Io {
+    phonemes: Vec<Vec<f32>>,
+    mfsc: Vec<Vec<f32>>,
+    pca: Vec<Vec<f32>>,
+}
+
+fn io(name: &str) -> Io {
+    let text = std::fs::read_to_string(data(&format!("onnx/{name}_io.json"))).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let rows = |key: &str| -> Vec<Vec<f32>> {
+        v[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| {
+                let mut out = Vec::new();
+                flatten(r, &mut out);
+                out
+            })
+            .collect()
+    };
+    Io {
+        phonemes: rows("phonemes"),
+        mfsc: rows("mfsc"),
+        pca: rows("pca"),
+    }
+}
+
+fn flatten(v: &serde_json::Value, out: &mut Vec<f32>) {
+    match v {
+        serde_json::Value::Array(a) => a.iter().for_each(|x| flatten(x, out)),
+        x => out.push(x.as_f64().unwrap() as f32),
+    }
+}
+
+fn hot(onehot: &[f32]) -> Vec<u8> {
+    onehot
+        .chunks(41)
+        .map(|r| r.iter().position(|&x| x == 1.0).unwrap() as u8)
+        .collect()
+}
+
+#[test]
+fn pytorch_exports_import_to_the_network_pytorch_ran() {
+    for name in [
+        "multimodal_torch",
+        "multimodal_matmul_torch",
+        "tiny_preset_torch",
+    ] {
+        let path = data(&format!("onnx/{name}.onnx"));
+        let net = import(&path, 40).unwrap();
+        assert_eq!(net.arch, Arch::Multimodal, "{name}");
+        assert_eq!(net.conv.len(), 2);
+        assert_eq!(net.output.outputs, 90);
+        let tract = TractModel::load(&path, 40).unwrap();
+        let io = io(name);
+        for ((ph, mf), want) in io.phonemes.iter().zip(&io.mfsc).zip(&io.pca) {
+            let ours = net.forward(&hot(ph), mf);
+            let theirs = tract.run(ph, mf).unwrap();
+            for ((a, b), w) in ours.iter().zip(&theirs).zip(want) {
+                let tol = 1e-4 * (1.0 + w.abs());
+                assert!(
+                    (*a as f32 - w).abs() <= tol,
+                    "{name}: imported {a} vs torch {w}"
+                );
+                assert!((b - w).abs() <= tol, "{name}: tract {b} vs torch {w}");
+            }
+        }
+    }
+}
+
+#[test]
+fn unmappable_graphs_are_refused_by_name() {
+    let e = import(&data("onnx/relu_torch.onnx"), 40)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("Relu") && e.contains("relu_torch.onnx"), "{e}");
+    let e = import(&data("arctic_a0009.wav"), 40)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not a readable ONNX file"), "{e}");
+}
+
+#[test]
+fn converted_onnx_models_keep_parity_with_tract() {
+    // The fixture pipeline has the exports' windows (28/11/5), 40 bands and k = 18.
+    let (prep, _) = fixtures::prepared_grid("onnx");
+    let p = Prepared::read(&prep).unwrap();
+    assert_eq!(p.pipeline.shape.k(), 18);
+    let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();
+    let meta = Meta {
+        name: "onnx fixture".into(),
+        provenance: "tests/data/onnx".into(),
+    };
+    let samples = parity::samples_of(&p);
+    for name in ["multimodal_torch", "multimodal_matmul_torch"] {
+        let tract = TractModel::load(&data(&format!("onnx/{name}.onnx")), 40).unwrap();
+        let cal = Calibration::Prepared {
+            prepared: &p,
+            frames: 1000,
+        };
+        let c = convert::convert(&tract.net, &parts, Quant::Int8, Some(&cal), &meta).unwrap();
+        let m = Model::from_bytes(&c.bytes).unwrap();
+        let r = parity::compare(name, &m, &tract, &p, &samples, true).unwrap();
+        println!("{r}");
+        assert!(r.passed(), "{r}");
+        assert!(r.paths[0].max_relative < 1e-5, "{r}");
+    }
+    // Also the placeholder pipeline (no corpus) converts: what the benchmark uses.
+    let tract = TractModel::load(&data("onnx/tiny_preset_torch.onnx"), 40).unwrap();
+    let parts = PipelineParts::placeholder(
+        speechface::model::MfscParams {
+            sample_rate: 16_000,
+            fps: 25.0,
+            ratio: 4,
+            bands: 40,
+            window_ms: 25.0,
+            f_lo: 0.0,
+            f_hi: 8000.0,
+        },
+        speechface::model::Windows {
+            audio: 28,
+            phones: 11,
+            output: 5,
+        },
+        18,
+    );
+    let windows = vec![(vec![39u8; 11], vec![0.5f32; 28 * 40])];
+    let c = convert::convert(
+        &tract.net,
+        &parts,
+        Quant::Int8,
+        Some(&Calibration::Windows(&windows)),
+        &meta,
+    )
+    .unwrap();
+    assert_eq!(
+        c.report.parameters,
+        Model::from_bytes(&c.bytes).unwrap().dims().parameters
+    );
+}
