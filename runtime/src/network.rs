@@ -1,8 +1,9 @@
 //! The network's forward pass, int8 and `f32`, on one window (batch 1).
 //!
 //! Text branch: one-hot phone window `[Kp, 41]` → dense layers with `tanh`. Speech branch: the
-//! z-scored MFSC window `[r·Ka, bands]` (audio frames as channels, bands as the length) →
-//! convolution, `tanh`, max-pool, twice → flatten `[filters, length]` → dense layers with `tanh`.
+//! z-scored MFSC window `[r·Ka, bands]` (audio frames as channels, bands as the length; turned
+//! position-major, `[bands, r·Ka]`, for the kernels) → convolution, `tanh`, max-pool, twice →
+//! flatten `[position, filter]` → dense layers with `tanh`.
 //! The last hidden layers are concatenated (text first) and a linear layer gives the `[Kv, k]`
 //! window of PCA parameters, in pixels.
 //!
@@ -117,10 +118,10 @@ fn i8_params<'a>(p: &Params<'a>) -> I8Layer<'a> {
     }
 }
 
-/// Adds the bias, requantises, looks up `tanh`: `acc[o]` → `out[o]`, channel `o / per_channel`.
-fn activate_i8(l: &I8Layer<'_>, acc: &[i32], per_channel: usize, out: &mut [i8]) {
+/// Adds the bias, requantises, looks up `tanh`: `acc[i]` → `out[i]`, channel `i mod channels`.
+fn activate_i8(l: &I8Layer<'_>, acc: &[i32], channels: usize, out: &mut [i8]) {
     for (i, (&a, y)) in acc.iter().zip(out.iter_mut()).enumerate() {
-        let o = i / per_channel.max(1);
+        let o = i % channels.max(1);
         let pre = requantizer(l.requant, o).apply(a.wrapping_add(i32_at(l.bias, o)));
         *y = l
             .table
@@ -136,18 +137,34 @@ fn dense_i8(layer: &Dense<'_>, x: &[i8], acc: &mut [i32], out: &mut [i8]) {
     let n = n.min(acc.len()).min(out.len());
     let (acc, out) = (&mut acc[..n], &mut out[..n]);
     fast::dense_i8(x, l.weights, acc);
-    activate_i8(&l, acc, 1, out);
+    activate_i8(&l, acc, n, out);
 }
 
-fn max_pool_i8(x: &[i8], len: usize, pool: usize, stride: usize, out: &mut [i8]) {
+/// Max-pooling along positions of a `[len][filters]` map into `[pooled][filters]`.
+fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
     let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
-    for (row, dst) in x.chunks_exact(len.max(1)).zip(out.chunks_exact_mut(pooled)) {
-        for (p, y) in dst.iter_mut().enumerate() {
-            let start = p * stride;
-            *y = row
-                .get(start..start + pool)
-                .and_then(|w| w.iter().copied().max())
-                .unwrap_or(0);
+    for (p, dst) in out
+        .chunks_exact_mut(filters.max(1))
+        .take(pooled)
+        .enumerate()
+    {
+        let start = p * stride;
+        dst.fill(i8::MIN);
+        for row in x.chunks_exact(filters.max(1)).skip(start).take(pool) {
+            for (y, &v) in dst.iter_mut().zip(row) {
+                *y = (*y).max(v);
+            }
+        }
+    }
+}
+
+/// `[rows][cols]` → `[cols][rows]`.
+fn transpose<T: Copy>(x: &[T], rows: usize, cols: usize, out: &mut [T]) {
+    for (r, row) in x.chunks_exact(cols.max(1)).take(rows).enumerate() {
+        for (c, &v) in row.iter().enumerate() {
+            if let Some(o) = out.get_mut(c * rows + r) {
+                *o = v;
+            }
         }
     }
 }
@@ -191,7 +208,7 @@ pub fn forward_i8(
                 first.inputs as usize,
                 &mut acc[..outs],
             );
-            activate_i8(&l, &acc[..outs], 1, &mut a[..outs]);
+            activate_i8(&l, &acc[..outs], outs, &mut a[..outs]);
             let mut width = outs;
             for layer in layers {
                 dense_i8(layer, &a[..width], acc, b);
@@ -204,31 +221,31 @@ pub fn forward_i8(
     if model.arch().uses_audio() {
         let mut channels = d.audio_rows;
         let mut len = d.bands;
-        let mut input: &[i8] = audio;
+        transpose(audio, channels, len, &mut a[..channels * len]);
         for (i, conv) in net.conv.iter().enumerate() {
             let l = i8_params(&conv.params);
             let conv_len = d.conv_lengths[2 * i];
             let filters = conv.filters as usize;
             let n = filters * conv_len;
             fast::conv_i8(
-                input,
+                &a[..channels * len],
                 channels,
                 len,
                 l.weights,
                 usize::from(conv.kernel),
                 &mut acc[..n],
             );
-            activate_i8(&l, &acc[..n], conv_len, &mut b[..n]);
+            activate_i8(&l, &acc[..n], filters, &mut b[..n]);
             max_pool_i8(
                 &b[..n],
                 conv_len,
+                filters,
                 usize::from(conv.pool),
                 usize::from(conv.stride),
                 a,
             );
             channels = filters;
             len = d.conv_lengths[2 * i + 1];
-            input = a;
         }
         let mut width = channels * len;
         for layer in &net.speech {
@@ -265,10 +282,10 @@ fn f32_params<'a>(p: &Params<'a>) -> (&'a [u8], &'a [u8]) {
     }
 }
 
-/// Adds the bias and applies `tanh` (`libm::tanhf`), channel `i / per_channel`.
-fn activate_f32(bias: &[u8], acc: &mut [f32], per_channel: usize) {
+/// Adds the bias and applies `tanh` (`libm::tanhf`), channel `i mod channels`.
+fn activate_f32(bias: &[u8], acc: &mut [f32], channels: usize) {
     for (i, y) in acc.iter_mut().enumerate() {
-        *y = libm::tanhf(*y + f32_at(bias, i / per_channel.max(1)));
+        *y = libm::tanhf(*y + f32_at(bias, i % channels.max(1)));
     }
 }
 
@@ -276,17 +293,30 @@ fn dense_f32(layer: &Dense<'_>, x: &[f32], out: &mut [f32]) {
     let (weights, bias) = f32_params(&layer.params);
     let n = (layer.outputs as usize).min(out.len());
     fast::dense_f32(x, weights, &mut out[..n]);
-    activate_f32(bias, &mut out[..n], 1);
+    activate_f32(bias, &mut out[..n], n);
 }
 
-fn max_pool_f32(x: &[f32], len: usize, pool: usize, stride: usize, out: &mut [f32]) {
+/// [`max_pool_i8`] in `f32`.
+fn max_pool_f32(
+    x: &[f32],
+    len: usize,
+    filters: usize,
+    pool: usize,
+    stride: usize,
+    out: &mut [f32],
+) {
     let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
-    for (row, dst) in x.chunks_exact(len.max(1)).zip(out.chunks_exact_mut(pooled)) {
-        for (p, y) in dst.iter_mut().enumerate() {
-            let start = p * stride;
-            *y = row
-                .get(start..start + pool)
-                .map_or(0.0, |w| w.iter().copied().fold(f32::NEG_INFINITY, f32::max));
+    for (p, dst) in out
+        .chunks_exact_mut(filters.max(1))
+        .take(pooled)
+        .enumerate()
+    {
+        let start = p * stride;
+        dst.fill(f32::NEG_INFINITY);
+        for row in x.chunks_exact(filters.max(1)).skip(start).take(pool) {
+            for (y, &v) in dst.iter_mut().zip(row) {
+                *y = y.max(v);
+            }
         }
     }
 }
@@ -321,7 +351,7 @@ pub fn forward_f32(
             let (weights, bias) = f32_params(&first.params);
             let outs = first.outputs as usize;
             fast::one_hot_f32(&hot[..n], weights, first.inputs as usize, &mut a[..outs]);
-            activate_f32(bias, &mut a[..outs], 1);
+            activate_f32(bias, &mut a[..outs], outs);
             let mut width = outs;
             for layer in layers {
                 dense_f32(layer, &a[..width], b);
@@ -334,7 +364,7 @@ pub fn forward_f32(
     if model.arch().uses_audio() {
         let mut channels = d.audio_rows;
         let mut len = d.bands;
-        c[..audio.len()].copy_from_slice(audio);
+        transpose(audio, channels, len, &mut c[..channels * len]);
         for (i, conv) in net.conv.iter().enumerate() {
             let (weights, bias) = f32_params(&conv.params);
             let conv_len = d.conv_lengths[2 * i];
@@ -347,10 +377,11 @@ pub fn forward_f32(
                 usize::from(conv.kernel),
                 &mut b[..n],
             );
-            activate_f32(bias, &mut b[..n], conv_len);
+            activate_f32(bias, &mut b[..n], conv.filters as usize);
             max_pool_f32(
                 &b[..n],
                 conv_len,
+                conv.filters as usize,
                 usize::from(conv.pool),
                 usize::from(conv.stride),
                 c,
@@ -418,25 +449,26 @@ mod tests {
         let lc = len - k + 1;
         let (pool, stride) = (usize::from(c.pool), usize::from(c.stride));
         let lp = (lc - pool) / stride + 1;
+        // Position-major: x [len][ch], w [f][k][ch], output [lp][filters].
+        let nf = c.filters as usize;
+        let y = |p: usize, f: usize| {
+            let mut s = b[f];
+            for j in 0..k {
+                for i in 0..ch {
+                    s += w[(f * k + j) * ch + i] * x[(p + j) * ch + i];
+                }
+            }
+            s.tanh()
+        };
         let mut out = Vec::new();
-        for f in 0..c.filters as usize {
-            let y: Vec<f64> = (0..lc)
-                .map(|p| {
-                    let mut s = b[f];
-                    for i in 0..ch {
-                        for j in 0..k {
-                            s += w[(f * ch + i) * k + j] * x[i * len + p + j];
-                        }
-                    }
-                    s.tanh()
-                })
-                .collect();
-            out.extend((0..lp).map(|p| {
-                y[p * stride..p * stride + pool]
-                    .iter()
-                    .cloned()
-                    .fold(f64::MIN, f64::max)
-            }));
+        for p in 0..lp {
+            for f in 0..nf {
+                out.push(
+                    (0..pool)
+                        .map(|q| y(p * stride + q, f))
+                        .fold(f64::MIN, f64::max),
+                );
+            }
         }
         out
     }
@@ -456,7 +488,11 @@ mod tests {
             fused.extend(x);
         }
         if m.arch().uses_audio() {
-            let mut x: Vec<f64> = audio.iter().map(|&v| f64::from(v)).collect();
+            // [rows][bands] → position-major [bands][rows].
+            let (rows, bands) = (m.dims().audio_rows, m.dims().bands);
+            let mut x: Vec<f64> = (0..bands * rows)
+                .map(|i| f64::from(audio[(i % rows) * bands + i / rows]))
+                .collect();
             for c in &net.conv {
                 x = conv64(c, &x);
             }

@@ -73,7 +73,11 @@ fn render(model_file: &str) -> String {
             .for_each(|v| fnv(&mut lm_hash, v.to_bits().to_le_bytes()));
     }
     let mut out = String::new();
-    writeln!(out, "# {model_file} on the synthetic clip of tests/tests/animator_golden_bits.rs").unwrap();
+    writeln!(
+        out,
+        "# {model_file} on the synthetic clip of tests/tests/animator_golden_bits.rs"
+    )
+    .unwrap();
     writeln!(
         out,
         "# Regenerate: SPEECHFACE_BLESS=1 cargo test -p speechface-tests --test animator_golden_bits"
@@ -85,7 +89,9 @@ fn render(model_file: &str) -> String {
     for j in [0, frames.len() / 2, frames.len() - 1] {
         let words: Vec<String> = frames[j]
             .0
-            .iter().map(|v| format!("{:08x}", v.to_bits())).collect();
+            .iter()
+            .map(|v| format!("{:08x}", v.to_bits()))
+            .collect();
         writeln!(out, "frame {j} {}", words.join(" ")).unwrap();
     }
     out
@@ -99,19 +105,29 @@ fn check(model_file: &str, golden: &str) {
         eprintln!("wrote {}", path.display());
         return;
     }
-    let want = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (create it with SPEECHFACE_BLESS=1)", path.display()));
+    let want = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (create it with SPEECHFACE_BLESS=1)",
+            path.display()
+        )
+    });
     assert_eq!(got, want, "{model_file}: the animator's bits changed");
 }
 
 #[test]
 fn int8_animator_bits_are_pinned() {
-    check("models/fixture_multimodal_int8.sfm", "animator_bits_fixture_int8.txt");
+    check(
+        "models/fixture_multimodal_int8.sfm",
+        "animator_bits_fixture_int8.txt",
+    );
 }
 
 #[test]
 fn f32_animator_bits_are_pinned() {
-    check("models/fixture_multimodal_f32.sfm", "animator_bits_fixture_f32.txt");
+    check(
+        "models/fixture_multimodal_f32.sfm",
+        "animator_bits_fixture_f32.txt",
+    );
 }
 
 #[test]

@@ -305,6 +305,36 @@ impl FloatNet {
     }
 }
 
+/// Conv weights `[F][C][K]` (PyTorch, burn) → the runtime's `[F][K][C]`.
+fn kernel_major(c: &FConv) -> Vec<f32> {
+    let mut w = vec![0f32; c.w.len()];
+    for f in 0..c.filters {
+        for ch in 0..c.channels {
+            for j in 0..c.kernel {
+                w[(f * c.kernel + j) * c.channels + ch] = c.w[(f * c.channels + ch) * c.kernel + j];
+            }
+        }
+    }
+    w
+}
+
+/// The first speech dense layer reads the flattened convolution output: PyTorch and burn flatten
+/// `[filter][position]`, the runtime `[position][filter]`; moves its columns accordingly.
+fn position_major(l: &FDense, filters: usize, positions: usize) -> FDense {
+    let mut out = l.clone();
+    if filters * positions != l.inputs {
+        return out;
+    }
+    for o in 0..l.outputs {
+        for f in 0..filters {
+            for p in 0..positions {
+                out.w[o * l.inputs + p * filters + f] = l.w[o * l.inputs + f * positions + p];
+            }
+        }
+    }
+    out
+}
+
 /// Storage precision of a converted model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Quant {
@@ -686,10 +716,21 @@ pub fn convert(
     calibration: Option<&Calibration<'_>>,
     meta: &Meta,
 ) -> Result<Converted, ConvertError> {
+    // The runtime's layouts (the float network keeps the frameworks').
+    let conv_w: Vec<Vec<f32>> = net.conv.iter().map(kernel_major).collect();
+    let speech: Vec<FDense> = net
+        .speech
+        .iter()
+        .enumerate()
+        .map(|(i, l)| match (i, net.conv.last()) {
+            (0, Some(c)) => position_major(l, c.filters, c.pooled_len()),
+            _ => l.clone(),
+        })
+        .collect();
     let mut tensors = Vec::new();
     let mut calibration_frames = 0;
     // Stores in layer order: text, conv, speech, output.
-    let (text, conv, speech, output, audio_inv_scale) = match quant {
+    let (text, conv, speech_stores, output, audio_inv_scale) = match quant {
         Quant::F32 => (
             net.text
                 .iter()
@@ -697,9 +738,10 @@ pub fn convert(
                 .collect::<Vec<_>>(),
             net.conv
                 .iter()
-                .map(|c| Store::float(&c.w, &c.b))
+                .zip(&conv_w)
+                .map(|(c, w)| Store::float(w, &c.b))
                 .collect::<Vec<_>>(),
-            net.speech
+            speech
                 .iter()
                 .map(|l| Store::float(&l.w, &l.b))
                 .collect::<Vec<_>>(),
@@ -760,7 +802,7 @@ pub fn convert(
                 text.push(Store::int8(&l.w, &l.b, l.inputs, s_in, Some(s_pre))?);
             }
             let mut conv = Vec::new();
-            let mut speech = Vec::new();
+            let mut speech_st = Vec::new();
             let mut inv = 1.0f32;
             if net.arch.uses_audio() {
                 let (s_audio, report) = input_scale(slots.next().unwrap_or_default());
@@ -773,20 +815,20 @@ pub fn convert(
                     let s_pre = next_pre(&mut slots, format!("conv.{i} pre-tanh"), &mut tensors);
                     let s_in = if i == 0 { s_audio } else { act };
                     conv.push(Store::int8(
-                        &c.w,
+                        &conv_w[i],
                         &c.b,
                         c.channels * c.kernel,
                         s_in,
                         Some(s_pre),
                     )?);
                 }
-                for (i, l) in net.speech.iter().enumerate() {
+                for (i, l) in speech.iter().enumerate() {
                     let s_pre = next_pre(&mut slots, format!("speech.{i} pre-tanh"), &mut tensors);
-                    speech.push(Store::int8(&l.w, &l.b, l.inputs, act, Some(s_pre))?);
+                    speech_st.push(Store::int8(&l.w, &l.b, l.inputs, act, Some(s_pre))?);
                 }
             }
             let output = Store::int8(&net.output.w, &net.output.b, net.output.inputs, act, None)?;
-            (text, conv, speech, output, inv)
+            (text, conv, speech_st, output, inv)
         }
     };
     fn dense<'a>(l: &FDense, st: &'a Store, activation: Activation) -> Dense<'a> {
@@ -843,7 +885,7 @@ pub fn convert(
             speech: net
                 .speech
                 .iter()
-                .zip(&speech)
+                .zip(&speech_stores)
                 .map(|(l, s)| dense(l, s, Activation::Tanh))
                 .collect(),
             output: dense(&net.output, &output, Activation::Linear),

@@ -1,40 +1,42 @@
 //! The kernels the network runs. Same results as [`super::reference`], bit for bit.
 //!
-//! Dense layers compute four output channels per pass over the input (each input value is loaded
-//! once for four rows; each row is read sequentially); convolutions run along the output
-//! positions in the innermost loop (a multiply-add of a weight into a contiguous row). Integer
-//! sums wrap like the reference's (they cannot overflow for the layer sizes the loader accepts).
+//! int8: every output is one contiguous dot product ([`dot_i8`]: 32 independent lanes, which
+//! compilers vectorise into multiply-add instructions), dense rows and convolution windows alike
+//! (the position-major convolution layout makes each window contiguous). Integer sums wrap like
+//! the reference's (they cannot overflow for the layer sizes the loader accepts), so lane order
+//! does not matter. `f32`: four dense rows per pass over the input, each row's terms still added
+//! in order, so the results are the reference's bits.
 
 use super::f32_at;
 
-/// See [`super::reference::dense_i8`].
+/// Σᵢ a[i]·b[i] over int8 values, 32 lanes at a time (what compilers turn into
+/// multiply-add vector instructions); integer sums, so any order gives the same result.
+#[inline(always)]
+pub fn dot_i8(a: &[i8], b: &[u8]) -> i32 {
+    const L: usize = 32;
+    let mut lanes = [0i32; L];
+    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, w) in ca.zip(cb) {
+        for ((s, &xi), &wi) in lanes.iter_mut().zip(x).zip(w) {
+            *s = s.wrapping_add(i32::from(xi) * i32::from(wi as i8));
+        }
+    }
+    let mut sum = lanes.iter().fold(0i32, |s, &v| s.wrapping_add(v));
+    for (&xi, &wi) in ra.iter().zip(rb) {
+        sum = sum.wrapping_add(i32::from(xi) * i32::from(wi as i8));
+    }
+    sum
+}
+
+/// See [`super::reference::dense_i8`]: one contiguous dot product per output row.
 pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     let n = x.len();
     if n == 0 || w.len() < n * out.len() {
         return super::reference::dense_i8(x, w, out);
     }
-    let mut rows = w.chunks_exact(n);
-    let mut outs = out.chunks_exact_mut(4);
-    for quad in &mut outs {
-        let (Some(r0), Some(r1), Some(r2), Some(r3)) =
-            (rows.next(), rows.next(), rows.next(), rows.next())
-        else {
-            return;
-        };
-        let (mut s0, mut s1, mut s2, mut s3) = (0i32, 0i32, 0i32, 0i32);
-        for ((((&xi, &a), &b), &c), &d) in x.iter().zip(r0).zip(r1).zip(r2).zip(r3) {
-            let xi = i32::from(xi);
-            s0 = s0.wrapping_add(xi * i32::from(a as i8));
-            s1 = s1.wrapping_add(xi * i32::from(b as i8));
-            s2 = s2.wrapping_add(xi * i32::from(c as i8));
-            s3 = s3.wrapping_add(xi * i32::from(d as i8));
-        }
-        quad.copy_from_slice(&[s0, s1, s2, s3]);
-    }
-    for (acc, row) in outs.into_remainder().iter_mut().zip(rows) {
-        *acc = x.iter().zip(row).fold(0i32, |s, (&xi, &wi)| {
-            s.wrapping_add(i32::from(xi) * i32::from(wi as i8))
-        });
+    for (acc, row) in out.iter_mut().zip(w.chunks_exact(n)) {
+        *acc = dot_i8(x, row);
     }
 }
 
@@ -54,27 +56,24 @@ pub fn one_hot_i8(hot: &[u16], w: &[u8], n_in: usize, out: &mut [i32]) {
     }
 }
 
-/// See [`super::reference::conv_i8`].
+/// See [`super::reference::conv_i8`]: each output is one contiguous dot product of the input
+/// rows `p .. p + k` (`k · c` values) with the filter.
 pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]) {
     let lo = (l + 1).saturating_sub(k);
+    let span = k * c;
     if lo == 0
-        || k == 0
-        || c == 0
+        || span == 0
         || x.len() != c * l
         || out.len() % lo != 0
-        || w.len() != out.len() / lo * c * k
+        || w.len() != out.len() / lo * span
     {
         return super::reference::conv_i8(x, c, l, w, k, out);
     }
-    for (row, filter) in out.chunks_exact_mut(lo).zip(w.chunks_exact(c * k)) {
-        row.fill(0);
-        for (xc, taps) in x.chunks_exact(l).zip(filter.chunks_exact(k)) {
-            for (j, &wj) in taps.iter().enumerate() {
-                let wj = i32::from(wj as i8);
-                for (acc, &xi) in row.iter_mut().zip(&xc[j..]) {
-                    *acc = acc.wrapping_add(wj * i32::from(xi));
-                }
-            }
+    let filters = out.len() / lo;
+    for (p, row) in out.chunks_exact_mut(filters).enumerate() {
+        let window = &x[p * c..p * c + span];
+        for (acc, filter) in row.iter_mut().zip(w.chunks_exact(span)) {
+            *acc = dot_i8(window, filter);
         }
     }
 }
@@ -116,27 +115,28 @@ pub fn one_hot_f32(hot: &[u16], w: &[u8], n_in: usize, out: &mut [f32]) {
     super::reference::one_hot_f32(hot, w, n_in, out)
 }
 
-/// See [`super::reference::conv_f32`].
+/// See [`super::reference::conv_f32`]: the same sums in the same order, one contiguous dot
+/// product per output.
 pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f32]) {
     let lo = (l + 1).saturating_sub(k);
+    let span = k * c;
     if lo == 0
-        || k == 0
-        || c == 0
+        || span == 0
         || x.len() != c * l
         || out.len() % lo != 0
-        || w.len() != 4 * (out.len() / lo * c * k)
+        || w.len() != 4 * (out.len() / lo * span)
     {
         return super::reference::conv_f32(x, c, l, w, k, out);
     }
-    for (row, filter) in out.chunks_exact_mut(lo).zip(w.chunks_exact(4 * c * k)) {
-        row.fill(0.0);
-        for (ch, xc) in x.chunks_exact(l).take(c).enumerate() {
-            for j in 0..k {
-                let wj = f32_at(filter, ch * k + j);
-                for (acc, &xi) in row.iter_mut().zip(&xc[j..]) {
-                    *acc += wj * xi;
-                }
+    let filters = out.len() / lo;
+    for (p, row) in out.chunks_exact_mut(filters).enumerate() {
+        let window = &x[p * c..p * c + span];
+        for (acc, filter) in row.iter_mut().zip(w.chunks_exact(4 * span)) {
+            let mut sum = 0.0f32;
+            for (i, &xi) in window.iter().enumerate() {
+                sum += xi * f32_at(filter, i);
             }
+            *acc = sum;
         }
     }
 }

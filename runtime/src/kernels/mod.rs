@@ -6,8 +6,9 @@
 //! # Layouts
 //! - Dense weights `[out][in]` row-major (one output channel's weights contiguous); int8 as the
 //!   bytes of `i8`, `f32` as little-endian bytes (read in place from flash, no alignment needed).
-//! - Convolution input `[channels][length]`, weights `[filters][channels][kernel]`, output
-//!   `[filters][length − kernel + 1]` (no padding, stride 1).
+//! - Convolutions position-major: input `[length][channels]`, weights
+//!   `[filters][kernel][channels]`, output `[length − kernel + 1][filters]` (no padding, stride
+//!   1): each output is a dot product of `kernel · channels` contiguous values.
 //!
 //! Lengths are checked by the callers (the model loader and [`crate::network`]); a kernel given
 //! inconsistent lengths computes over the overlap and never panics.

@@ -33,19 +33,21 @@ pub fn one_hot_i8(hot: &[u16], w: &[u8], n_in: usize, out: &mut [i32]) {
     }
 }
 
-/// Valid 1-D convolution, stride 1: `out[f][p] = Σ_c Σ_k w[f][c][k] · x[c][p + k]` with `x`
-/// `[c][l]`, `w` `[filters][c][k]` int8.
+/// Valid 1-D convolution, stride 1, position-major: `out[p][f] = Σ_j Σ_c w[f][j][c] · x[p + j][c]`
+/// with `x` `[l][c]`, `w` `[filters][k][c]` int8, `out` `[l − k + 1][filters]`.
 pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]) {
     let lo = (l + 1).saturating_sub(k);
-    if lo == 0 {
+    let filters = out.len().checked_div(lo).unwrap_or(0);
+    if lo == 0 || filters == 0 {
         return;
     }
     for (idx, acc) in out.iter_mut().enumerate() {
-        let (f, p) = (idx / lo, idx % lo);
+        let (p, f) = (idx / filters, idx % filters);
         let mut sum = 0i32;
-        for ch in 0..c {
-            for j in 0..k {
-                if let (Some(&wi), Some(&xi)) = (w.get((f * c + ch) * k + j), x.get(ch * l + p + j))
+        for j in 0..k {
+            for ch in 0..c {
+                if let (Some(&wi), Some(&xi)) =
+                    (w.get((f * k + j) * c + ch), x.get((p + j) * c + ch))
                 {
                     sum = sum.wrapping_add(i32::from(xi) * i32::from(wi as i8));
                 }
@@ -82,19 +84,20 @@ pub fn one_hot_f32(hot: &[u16], w: &[u8], n_in: usize, out: &mut [f32]) {
     }
 }
 
-/// [`conv_i8`] in `f32`: terms added channel by channel, tap by tap, from `0.0`.
+/// [`conv_i8`] in `f32`: terms added tap by tap, channel by channel (memory order), from `0.0`.
 pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f32]) {
     let lo = (l + 1).saturating_sub(k);
-    if lo == 0 {
+    let filters = out.len().checked_div(lo).unwrap_or(0);
+    if lo == 0 || filters == 0 {
         return;
     }
     for (idx, acc) in out.iter_mut().enumerate() {
-        let (f, p) = (idx / lo, idx % lo);
+        let (p, f) = (idx / filters, idx % filters);
         let mut sum = 0.0f32;
-        for ch in 0..c {
-            for j in 0..k {
-                let xi = x.get(ch * l + p + j).copied().unwrap_or(0.0);
-                sum += xi * f32_at(w, (f * c + ch) * k + j);
+        for j in 0..k {
+            for ch in 0..c {
+                let xi = x.get((p + j) * c + ch).copied().unwrap_or(0.0);
+                sum += xi * f32_at(w, (f * k + j) * c + ch);
             }
         }
         *acc = sum;

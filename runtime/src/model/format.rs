@@ -2,8 +2,11 @@
 //!
 //! Every tensor is a byte slice borrowed from the blob (`&'a [u8]`): int8 weights are the bytes
 //! of `i8`; `f32` and `i32` values are little-endian. Nothing is copied when a model is loaded,
-//! so the weights stay in flash. Dense weights are `[out][in]` row-major; convolution weights
-//! `[filters][channels][kernel]`.
+//! so the weights stay in flash. Dense weights are `[out][in]` row-major. Convolutions work
+//! position-major: input `[length][channels]`, weights `[filters][kernel][channels]` (so each
+//! output is one contiguous dot product of `kernel · channels` values), output
+//! `[length][filters]`; the flattened speech features are `[position][filter]` (the converter
+//! permutes the first speech dense layer's columns from PyTorch's and burn's `[filter][position]`).
 //!
 //! The encoding is postcard 1.x's (varint integers, length-prefixed slices and strings, enums as
 //! a varint variant index), so the format is fixed by these declarations: changing one means a
