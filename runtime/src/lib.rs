@@ -1,10 +1,13 @@
 //! # speechface — speech-driven lower-face animation for microcontrollers
 //!
 //! `speechface` is the device side of the project: `#![no_std]`, no heap, no panics on any
-//! input. This release holds the audio front-end, [`mfsc`]: log mel-frequency spectral
-//! coefficients (MFSC, "log mel filterbank energies") computed exactly as defined in
-//! [`mfsc`]'s documentation, streaming, bit for bit the same whatever the chunking of the input;
-//! and the two alphabets the model format will share with the host: the 41-symbol phone
+//! input. It holds the audio front-end, [`mfsc`]: log mel-frequency spectral coefficients
+//! (MFSC, "log mel filterbank energies") computed exactly as defined in [`mfsc`]'s
+//! documentation, streaming, bit for bit the same whatever the chunking of the input; the model
+//! file ([`model`]: checked once, then read in place from flash); the int8 arithmetic
+//! ([`quant`]), its kernels ([`kernels`], each a reference/fast pair) and the network
+//! ([`network`], int8 and `f32`); the streaming [`animator`], which turns audio samples and phone
+//! events into landmark frames; and the alphabets shared with the host: the 41-symbol phone
 //! inventory ([`phones`]) and the 36 lower-face landmarks ([`landmarks`]).
 //! The same code computes the training features on the host (crate `speechface-host`) and the
 //! inference features on the device, so the network sees on the device what it saw in training.

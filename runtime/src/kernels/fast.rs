@@ -115,8 +115,8 @@ pub fn one_hot_f32(hot: &[u16], w: &[u8], n_in: usize, out: &mut [f32]) {
     super::reference::one_hot_f32(hot, w, n_in, out)
 }
 
-/// See [`super::reference::conv_f32`]: the same sums in the same order, one contiguous dot
-/// product per output.
+/// See [`super::reference::conv_f32`]: at each position, the window of `k · c` contiguous
+/// inputs times the filters is a dense layer, so [`dense_f32`] computes it (same sums, same order).
 pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f32]) {
     let lo = (l + 1).saturating_sub(k);
     let span = k * c;
@@ -130,13 +130,6 @@ pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f3
     }
     let filters = out.len() / lo;
     for (p, row) in out.chunks_exact_mut(filters).enumerate() {
-        let window = &x[p * c..p * c + span];
-        for (acc, filter) in row.iter_mut().zip(w.chunks_exact(4 * span)) {
-            let mut sum = 0.0f32;
-            for (i, &xi) in window.iter().enumerate() {
-                sum += xi * f32_at(filter, i);
-            }
-            *acc = sum;
-        }
+        dense_f32(&x[p * c..p * c + span], w, row);
     }
 }
