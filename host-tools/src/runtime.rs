@@ -116,19 +116,10 @@ pub fn animate(
     };
     let cfg = model.mfsc_config();
     if audio.sample_rate != cfg.sample_rate {
-        return Err(Error::Runtime {
+        return Err(Error::ModelRate {
             path: audio.path.clone(),
-            source: speechface::Error::UnsupportedSampleRate {
-                rate: audio.sample_rate,
-            },
-        })
-        .map_err(|e| match e {
-            Error::Runtime { path, .. } => Error::ModelRate {
-                path,
-                file: audio.sample_rate,
-                model: cfg.sample_rate,
-            },
-            e => e,
+            file: audio.sample_rate,
+            model: cfg.sample_rate,
         });
     }
     with_fft!(model, N => {

@@ -30,7 +30,9 @@ fuzz_target!(|data: &[u8]| {
     let Ok(mut a) = Animator::<512>::new(&model, &mut ws) else {
         return;
     };
-    let audio: Vec<i16> = (0..16_000).map(|i| ((i * 7919) % 20_000 - 10_000) as i16).collect();
+    let audio: Vec<i16> = (0..16_000)
+        .map(|i| ((i * 7919) % 20_000 - 10_000) as i16)
+        .collect();
     a.push_i16(&audio, |_| {});
     a.finish(|_| {});
 });

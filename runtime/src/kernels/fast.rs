@@ -9,7 +9,7 @@
 
 use super::f32_at;
 
-/// Σᵢ a[i]·b[i] over int8 values, 32 lanes at a time (what compilers turn into
+/// `Σᵢ a[i]·b[i]` over int8 values, 32 lanes at a time (what compilers turn into
 /// multiply-add vector instructions); integer sums, so any order gives the same result.
 #[inline(always)]
 pub fn dot_i8(a: &[i8], b: &[u8]) -> i32 {

@@ -1,4 +1,4 @@
-//! The network's inner loops, each twice: [`reference`], written for clarity, and [`fast`], the
+//! The network's inner loops, each twice: [`reference`](mod@reference), written for clarity, and [`fast`], the
 //! one the network runs, written for speed. They agree bit for bit (tests below compare them on
 //! random data), including the `f32` kernels: the fast ones change which outputs are computed
 //! together, never the order in which one output's terms are added.

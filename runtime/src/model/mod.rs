@@ -9,7 +9,7 @@
 //! | 4..6 | format version, `u16` little-endian ([`FORMAT_VERSION`]) |
 //! | 6..8 | reserved, zero |
 //! | 8..12 | payload length `n`, `u32` little-endian |
-//! | 12..16 | CRC-32 of the payload ([`crc32`](crate::crc32)), `u32` little-endian |
+//! | 12..16 | CRC-32 of the payload ([`crate::crc32`]), `u32` little-endian |
 //! | 16..16+n | payload: a postcard-encoded [`Blob`] |
 //!
 //! [`Model::from_bytes`] checks the header, the checksum, the encoding and every dimension and
