@@ -411,7 +411,8 @@ impl Core<'_, '_> {
     }
 
     fn push_phone(&mut self, phone: Phone, start: f64) -> Result<(), Error> {
-        if !(start.is_finite() && start >= 0.0) {
+        // Beyond 10⁹ s (32 years) frame indices would lose precision: refuse rather than guess.
+        if !(start.is_finite() && (0.0..=1e9).contains(&start)) {
             return Err(Error::InvalidTime);
         }
         if start < self.last_start {
@@ -908,6 +909,8 @@ mod tests {
         a.push_phone(aa, 0.5).unwrap();
         assert_eq!(a.push_phone(aa, 0.4), Err(Error::PhoneOutOfOrder));
         assert_eq!(a.push_phone(aa, f64::NAN), Err(Error::InvalidTime));
+        assert_eq!(a.push_phone(aa, 1e300), Err(Error::InvalidTime));
+        assert_eq!(a.push_phone(aa, -1.0), Err(Error::InvalidTime));
         for i in 1..PHONE_QUEUE {
             a.push_phone(aa, 0.5 + i as f64).unwrap();
         }

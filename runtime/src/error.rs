@@ -129,7 +129,7 @@ pub enum Error {
     },
     /// More phone events are waiting than the animator's queue holds.
     PhoneQueueFull,
-    /// A time is negative or not finite.
+    /// A time is negative, not finite, or beyond 10⁹ s.
     InvalidTime,
 }
 
@@ -244,7 +244,9 @@ impl fmt::Display for Error {
             Error::PhoneQueueFull => f.write_str(
                 "too many phone events waiting: push audio up to their start times first",
             ),
-            Error::InvalidTime => f.write_str("times must be finite and not negative"),
+            Error::InvalidTime => {
+                f.write_str("times must be finite, not negative and at most 1e9 s")
+            }
         }
     }
 }
