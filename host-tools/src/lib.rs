@@ -1,8 +1,10 @@
 //! # speechface-host — the desktop side of speechface
 //!
 //! Everything that needs `std`: reading audio, computing training features with the runtime's
-//! own MFSC code, and (in later releases) the corpus, shape model, training, conversion, parity
-//! and animation tools. The command-line front-end is the `speechface` binary.
+//! own MFSC code, the corpus tools and shape model, training and evaluation (feature `train`),
+//! conversion to the runtime's model file ([`convert`]; ONNX with feature `onnx`), parity checks
+//! ([`parity`]) and the runtime itself run over whole files ([`runtime`]); animation output comes
+//! next. The command-line front-end is the `speechface` binary.
 //!
 //! ```no_run
 //! use speechface::mfsc::MfscConfig;
