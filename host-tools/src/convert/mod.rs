@@ -1,6 +1,6 @@
 //! `speechface convert`: from trained float weights to a runtime model file (`.sfm`).
 //!
-//! Importers ([`burn`] for `speechface train` runs, feature `train`; `onnx` for PyTorch and
+//! Importers (`burn` for `speechface train` runs, feature `train`; `onnx` for PyTorch and
 //! Keras exports, feature `onnx`) produce a framework-neutral [`FloatNet`]; [`convert`]
 //! quantises it (int8, calibrated on prepared data) or transcribes it (`f32`) and writes the
 //! blob the runtime defines ([`speechface::model`]), with the pipeline's front-end settings,
