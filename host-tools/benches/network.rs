@@ -3,6 +3,7 @@
 //! GRID-like windows). Run: `cargo bench -p speechface-host --features onnx --bench network`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use speechface::mfsc::MfscConfig;
 use speechface::model::{MfscParams, Model, Windows};
 use speechface::network;
 use speechface_host::convert::onnx::TractModel;
@@ -30,15 +31,7 @@ fn bench(c: &mut Criterion) {
         .join("../tests/data/onnx/tiny_preset_torch.onnx");
     let tract = TractModel::load(&path, 40).expect("the ONNX fixture loads");
     let parts = PipelineParts::placeholder(
-        MfscParams {
-            sample_rate: 16_000,
-            fps: 25.0,
-            ratio: 4,
-            bands: 40,
-            window_ms: 25.0,
-            f_lo: 0.0,
-            f_hi: 8000.0,
-        },
+        MfscParams::from(MfscConfig::grid(16_000)),
         Windows {
             audio: 28,
             phones: 11,

@@ -2,6 +2,7 @@
 //! (weights are placeholders: sizes do not depend on their values).
 //! Run: `cargo run --release -p speechface-host --example preset_sizes`.
 
+use speechface::mfsc::MfscConfig;
 use speechface::model::{Arch, MfscParams, Windows};
 use speechface_host::convert::{
     Calibration, FConv, FDense, FloatNet, Meta, PipelineParts, Quant, convert,
@@ -92,9 +93,7 @@ fn main() {
     let settings = [
         (
             "GRID-like 16 kHz, 25 fps, r 4, windows 28/11/5",
-            16_000,
-            25.0,
-            4,
+            MfscConfig::grid(16_000),
             Windows {
                 audio: 28,
                 phones: 11,
@@ -103,9 +102,7 @@ fn main() {
         ),
         (
             "SAVEE-like 16 kHz, 60 fps, r 2, windows 30/7/3",
-            16_000,
-            60.0,
-            2,
+            MfscConfig::savee(16_000),
             Windows {
                 audio: 30,
                 phones: 7,
@@ -118,16 +115,8 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|");
     for p in &PRESETS {
-        for (label, rate, fps, ratio, windows) in settings {
-            let mfsc = MfscParams {
-                sample_rate: rate,
-                fps,
-                ratio,
-                bands: 40,
-                window_ms: 25.0,
-                f_lo: 0.0,
-                f_hi: rate as f32 / 2.0,
-            };
+        for (label, config, windows) in settings {
+            let mfsc = MfscParams::from(config);
             let k = 18;
             let parts = PipelineParts::placeholder(mfsc, windows, k as u16);
             let cal = vec![(

@@ -30,6 +30,24 @@ impl Features {
         &self.data[j * self.bands..(j + 1) * self.bands]
     }
 
+    /// The first `rows` frames z-scored per band, `(v − mean) / std` in `f32` (the definition the
+    /// runtime's `Model::normalise` shares), rows past the end repeating the last frame;
+    /// `[rows, bands]` row-major.
+    pub fn zscored(&self, rows: usize, mean: &[f32], std: &[f32]) -> Vec<f32> {
+        let mut out = Vec::with_capacity(rows * self.bands);
+        for j in 0..rows {
+            let frame = self.frame(j.min(self.frames().saturating_sub(1)));
+            out.extend(
+                frame
+                    .iter()
+                    .zip(mean)
+                    .zip(std)
+                    .map(|((v, m), s)| (v - m) / s),
+            );
+        }
+        out
+    }
+
     /// Writes one row per audio frame, the band values comma-separated, no header. Each value is
     /// written with at least 6 decimals and with as many as it needs to read back as the same
     /// `f32`: the CSV is lossless.

@@ -142,11 +142,25 @@ impl std::fmt::Display for ParityReport {
     }
 }
 
-fn landmarks(prepared: &Prepared, samples: &[(usize, usize)], windows: &[f32]) -> Vec<Vec<f64>> {
-    eval::temporal_mean(prepared, samples, windows)
-        .iter()
-        .map(|b| prepared.pipeline.shape.reconstruct(b))
-        .collect()
+/// Per-frame PCA estimates (the temporal mean of the windows) and their landmarks.
+struct Frames {
+    pca: Vec<Vec<f64>>,
+    landmarks: Vec<Vec<f64>>,
+}
+
+impl Frames {
+    fn of(prepared: &Prepared, samples: &[(usize, usize)], windows: &[f32]) -> Frames {
+        let pca = eval::temporal_mean(prepared, samples, windows);
+        let landmarks = pca
+            .iter()
+            .map(|b| prepared.pipeline.shape.reconstruct(b))
+            .collect();
+        Frames { pca, landmarks }
+    }
+
+    fn shape_mse(&self, prepared: &Prepared, samples: &[(usize, usize)]) -> f64 {
+        eval::figures(prepared, samples, &self.pca).shape_mse
+    }
 }
 
 fn figures(
@@ -158,6 +172,7 @@ fn figures(
     got: &[f32],
     truth: bool,
 ) -> PathFigures {
+    let frames = Frames::of(prepared, samples, got);
     let (mut max, mut sum, mut rel) = (0f64, 0f64, 0f64);
     for (&a, &r) in got.iter().zip(reference) {
         let e = (f64::from(a) - f64::from(r)).abs();
@@ -165,9 +180,8 @@ fn figures(
         sum += e;
         rel = rel.max(e / f64::from(r).abs().max(1.0));
     }
-    let lm = landmarks(prepared, samples, got);
     let (mut lmax, mut lsum, mut ln) = (0f64, 0f64, 0usize);
-    for (a, r) in lm.iter().zip(reference_lm) {
+    for (a, r) in frames.landmarks.iter().zip(reference_lm) {
         for p in 0..DIM / 2 {
             let d = ((a[2 * p] - r[2 * p]).powi(2) + (a[2 * p + 1] - r[2 * p + 1]).powi(2)).sqrt();
             lmax = lmax.max(d);
@@ -175,10 +189,7 @@ fn figures(
             ln += 1;
         }
     }
-    let shape_mse = truth.then(|| {
-        let frames = eval::temporal_mean(prepared, samples, got);
-        eval::figures(prepared, samples, &frames).shape_mse
-    });
+    let shape_mse = truth.then(|| frames.shape_mse(prepared, samples));
     PathFigures {
         path: name.into(),
         pca_max_abs: max,
@@ -212,7 +223,8 @@ pub fn compare(
     )?;
     let f32_model = Model::from_bytes(&float.bytes).map_err(ConvertError::Runtime)?;
     let want = reference.predict(prepared, samples);
-    let want_lm = landmarks(prepared, samples, &want);
+    let want_frames = Frames::of(prepared, samples, &want);
+    let want_lm = &want_frames.landmarks;
     let run = |m: &Model<'_>| {
         crate::runtime::predict(m, prepared, samples).map_err(ConvertError::Runtime)
     };
@@ -221,7 +233,7 @@ pub fn compare(
         prepared,
         samples,
         &want,
-        &want_lm,
+        want_lm,
         &run(&f32_model)?,
         truth,
     )];
@@ -231,15 +243,12 @@ pub fn compare(
             prepared,
             samples,
             &want,
-            &want_lm,
+            want_lm,
             &run(model)?,
             truth,
         ));
     }
-    let reference_shape_mse = truth.then(|| {
-        let frames = eval::temporal_mean(prepared, samples, &want);
-        eval::figures(prepared, samples, &frames).shape_mse
-    });
+    let reference_shape_mse = truth.then(|| want_frames.shape_mse(prepared, samples));
     let mut checks = vec![Check {
         what: "runtime f32 relative error vs reference".into(),
         value: paths[0].max_relative,
@@ -345,16 +354,9 @@ pub fn prepared_from_recordings(
     model: &Model<'_>,
     wavs: &[std::path::PathBuf],
 ) -> Result<Prepared, Box<dyn std::error::Error>> {
-    use crate::prepare::{
-        MfscSettings, Pipeline, PreparedData, PreparedUtterance, Split, Windows, ZScore,
-    };
+    use crate::prepare::{Pipeline, PreparedData, PreparedUtterance, Split, Windows, ZScore};
     let b = model.blob();
-    let f32s = |bytes: &[u8]| -> Vec<f32> {
-        bytes
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect()
-    };
+    let f32s = |bytes: &[u8]| -> Vec<f32> { speechface::model::le_f32s(bytes).collect() };
     let k = usize::from(b.shape.components);
     let mean64: Vec<f64> = f32s(b.shape.mean).iter().map(|&v| f64::from(v)).collect();
     let basis: Vec<Vec<f64>> = f32s(b.shape.basis)
@@ -364,7 +366,7 @@ pub fn prepared_from_recordings(
     let pipeline = Pipeline {
         format: "speechface-pipeline".into(),
         version: crate::prepare::PIPELINE_VERSION,
-        mfsc: MfscSettings::from(model.mfsc_config()),
+        mfsc: b.mfsc,
         zscore: ZScore {
             mean: f32s(b.zscore.mean),
             std: f32s(b.zscore.std),
@@ -400,7 +402,6 @@ pub fn prepared_from_recordings(
     };
     let config = model.mfsc_config();
     let r = config.ratio as usize;
-    let bands = usize::from(config.bands);
     let mut utterances = Vec::new();
     for wav in wavs {
         let audio = crate::wav::read(wav)?;
@@ -415,17 +416,7 @@ pub fn prepared_from_recordings(
         let feats = crate::features::compute(&audio, &config)?;
         let n = feats.frames();
         let t = n.div_ceil(r);
-        let mut mfsc = Vec::with_capacity(t * r * bands);
-        for j in 0..t * r {
-            mfsc.extend(
-                feats
-                    .frame(j.min(n.saturating_sub(1)))
-                    .iter()
-                    .zip(&pipeline.zscore.mean)
-                    .zip(&pipeline.zscore.std)
-                    .map(|((v, m), s)| (v - m) / s),
-            );
-        }
+        let mfsc = feats.zscored(t * r, &pipeline.zscore.mean, &pipeline.zscore.std);
         let segments = match labels_beside(wav) {
             Some(l) => crate::labels::read_any(&l)?,
             None if model.arch().uses_phones() => {

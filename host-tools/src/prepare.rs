@@ -26,47 +26,9 @@ use crate::{features, wav};
 /// Format version of `pipeline.json` and `data.bin`.
 pub const PIPELINE_VERSION: u32 = 1;
 
-/// MFSC settings as stored (the runtime's [`MfscConfig`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct MfscSettings {
-    /// Sample rate, Hz.
-    pub sample_rate: u32,
-    /// Video frame rate.
-    pub fps: f32,
-    /// Audio frames per video frame.
-    pub ratio: u32,
-    /// Mel bands.
-    pub bands: u16,
-    /// Window, ms.
-    pub window_ms: f32,
-    /// Lower edge, Hz.
-    pub f_lo: f32,
-    /// Upper edge, Hz.
-    pub f_hi: f32,
-}
-
-impl From<MfscConfig> for MfscSettings {
-    fn from(c: MfscConfig) -> Self {
-        MfscSettings {
-            sample_rate: c.sample_rate,
-            fps: c.fps,
-            ratio: c.ratio,
-            bands: c.bands,
-            window_ms: c.window_ms,
-            f_lo: c.f_lo,
-            f_hi: c.f_hi_hz(),
-        }
-    }
-}
-
-impl From<MfscSettings> for MfscConfig {
-    fn from(s: MfscSettings) -> Self {
-        MfscConfig::new(s.sample_rate, s.fps, s.ratio)
-            .with_bands(s.bands)
-            .with_window_ms(s.window_ms)
-            .with_freq_range(s.f_lo, s.f_hi)
-    }
-}
+/// MFSC settings as stored in `pipeline.json`: the model file's own form of the runtime's
+/// [`MfscConfig`] (upper edge resolved), so the two cannot drift apart.
+pub use speechface::model::MfscParams as MfscSettings;
 
 /// Window lengths, in frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -460,17 +422,7 @@ pub fn prepare(
     let k = shape.k();
     let mut utterances = Vec::new();
     for ((utt, feats, phones, t, part), vs) in loaded.into_iter().zip(vectors) {
-        let mut mfsc = Vec::with_capacity(t * r * bands);
-        for j in 0..t * r {
-            let frame = feats.frame(j.min(feats.frames() - 1));
-            mfsc.extend(
-                frame
-                    .iter()
-                    .zip(&mean)
-                    .zip(&std)
-                    .map(|((v, m), s)| (v - m) / s),
-            );
-        }
+        let mfsc = feats.zscored(t * r, &mean, &std);
         let mut targets = vec![0f32; t * k];
         let mut shapes = vec![0f32; t * DIM];
         let mut pieces = Vec::new();

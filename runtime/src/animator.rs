@@ -119,6 +119,8 @@ pub struct Animator<'m, 'w, const N: usize> {
 struct Core<'m, 'w> {
     model: &'m Model<'m>,
     viewport: Viewport,
+    /// Video frames per second (as `f64`, the host's frame-centre arithmetic).
+    fps: f64,
     bands: usize,
     ratio: u64,
     hop: u64,
@@ -156,6 +158,32 @@ fn take<'w>(ws: &mut &'w mut [u32], words: usize) -> &'w mut [u32] {
     let (head, tail) = all.split_at_mut(words.min(all.len()));
     *ws = tail;
     head
+}
+
+/// Which ring rows make a centre's audio window: rows `first ..` (`rows` of them), clamped to
+/// `[0, last_row]`, row `j` at ring slot `j mod cap`.
+struct Gather {
+    first: i64,
+    rows: u64,
+    last_row: u64,
+    cap: u64,
+    bands: usize,
+}
+
+impl Gather {
+    fn copy<T: Copy>(&self, ring: &[T], window: &mut [T]) {
+        let bands = self.bands;
+        for i in 0..self.rows {
+            let j = (self.first + i as i64).clamp(0, self.last_row as i64) as u64;
+            let src = ((j % self.cap) as usize) * bands;
+            let dst = i as usize * bands;
+            if let (Some(s), Some(t)) =
+                (ring.get(src..src + bands), window.get_mut(dst..dst + bands))
+            {
+                t.copy_from_slice(s);
+            }
+        }
+    }
 }
 
 struct Layout {
@@ -291,6 +319,7 @@ impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
             core: Core {
                 model,
                 viewport: Viewport::IDENTITY,
+                fps: f64::from(model.mfsc_config().fps),
                 bands: d.bands,
                 ratio: d.ratio as u64,
                 hop: g.hop as u64,
@@ -406,10 +435,6 @@ impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
 }
 
 impl Core<'_, '_> {
-    fn fps(&self) -> f64 {
-        f64::from(self.model.mfsc_config().fps)
-    }
-
     fn push_phone(&mut self, phone: Phone, start: f64) -> Result<(), Error> {
         // Beyond 10⁹ s (32 years) frame indices would lose precision: refuse rather than guess.
         if !(start.is_finite() && (0.0..=1e9).contains(&start)) {
@@ -418,7 +443,7 @@ impl Core<'_, '_> {
         if start < self.last_start {
             return Err(Error::PhoneOutOfOrder);
         }
-        let fps = self.fps();
+        let fps = self.fps;
         // The first frame whose centre (v + ½)/fps is at or after `start`, computed with the
         // host's expression so that the two agree on ties.
         let centre = |v: u64| (v as f64 + 0.5) / fps;
@@ -581,34 +606,22 @@ impl Core<'_, '_> {
         let Some(out) = self.preds.get_mut(slot..slot + out_len) else {
             return;
         };
+        let audio = model.arch().uses_audio();
+        let gather = Gather {
+            first,
+            rows,
+            last_row,
+            cap,
+            bands,
+        };
         let result = if model.precision() == Precision::Int8 {
-            if model.arch().uses_audio() {
-                for i in 0..rows {
-                    let j = (first + i as i64).clamp(0, last_row as i64) as u64;
-                    let src = ((j % cap) as usize) * bands;
-                    let dst = i as usize * bands;
-                    if let (Some(s), Some(t)) = (
-                        self.audio_i8.get(src..src + bands),
-                        self.window_i8.get_mut(dst..dst + bands),
-                    ) {
-                        t.copy_from_slice(s);
-                    }
-                }
+            if audio {
+                gather.copy(self.audio_i8, self.window_i8);
             }
             network::forward_i8(model, phones, self.window_i8, self.scratch, out)
         } else {
-            if model.arch().uses_audio() {
-                for i in 0..rows {
-                    let j = (first + i as i64).clamp(0, last_row as i64) as u64;
-                    let src = ((j % cap) as usize) * bands;
-                    let dst = i as usize * bands;
-                    if let (Some(s), Some(t)) = (
-                        self.audio_f32.get(src..src + bands),
-                        self.window_f32.get_mut(dst..dst + bands),
-                    ) {
-                        t.copy_from_slice(s);
-                    }
-                }
+            if audio {
+                gather.copy(self.audio_f32, self.window_f32);
             }
             network::forward_f32(model, phones, self.window_f32, self.scratch, out)
         };
@@ -649,7 +662,7 @@ impl Core<'_, '_> {
         let phone = Phone::from_index(usize::from(self.phone_of(v))).unwrap_or(Phone::SIL);
         on_frame(&AnimFrame {
             index: v,
-            time: (v as f64 + 0.5) / self.fps(),
+            time: (v as f64 + 0.5) / self.fps,
             phone,
             pca: self.pca,
             landmarks: &self.landmarks,

@@ -6,9 +6,27 @@ use std::path::{Path, PathBuf};
 
 use crate::data;
 
+/// Where [`tempdir`] puts `name` (without creating or emptying it).
+pub fn tempdir_path(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("speechface-{name}-{}", std::process::id()))
+}
+
+/// Sizes small enough for the training tests to run in seconds: the tiny preset with text
+/// 2 × 32, 8 + 8 filters, speech 1 × 32, no dropout.
+#[cfg(feature = "train")]
+pub fn small_sizes() -> speechface_host::train::model::Sizes {
+    let mut s = speechface_host::train::model::Sizes::tiny();
+    s.text_hidden = vec![32, 32];
+    s.speech_hidden = vec![32];
+    s.conv[0].filters = 8;
+    s.conv[1].filters = 8;
+    s.dropout = 0.0;
+    s
+}
+
 /// A fresh temporary folder for one test.
 pub fn tempdir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("speechface-{name}-{}", std::process::id()));
+    let dir = tempdir_path(name);
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir

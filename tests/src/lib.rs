@@ -14,6 +14,39 @@ pub fn data(name: &str) -> PathBuf {
         .join(name)
 }
 
+/// FNV-1a, 64-bit, over the little-endian bytes of `values`, in order (the golden files' hash).
+pub fn fnv1a64(values: impl IntoIterator<Item = f32>) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for v in values {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+    h
+}
+
+/// Compares `got` with the golden file `tests/data/{golden}`, or writes it there when
+/// `SPEECHFACE_BLESS` is set; `what` names the output in the failure message.
+pub fn check_golden(golden: &str, got: &str, what: &str) {
+    let path = data(golden);
+    if std::env::var_os("SPEECHFACE_BLESS").is_some() {
+        std::fs::write(&path, got).unwrap();
+        eprintln!("wrote {}", path.display());
+        return;
+    }
+    let want = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (create it with SPEECHFACE_BLESS=1)",
+            path.display()
+        )
+    });
+    assert_eq!(
+        got, want,
+        "{golden}: {what} changed; if deliberate, re-bless (see file header)"
+    );
+}
+
 /// Reads a headerless CSV of numbers (blank lines and `#` comments skipped).
 pub fn read_csv(path: &std::path::Path) -> Vec<Vec<f64>> {
     let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));

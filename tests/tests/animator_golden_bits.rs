@@ -11,7 +11,7 @@ use std::fmt::Write as _;
 use speechface::animator::{Animator, Viewport};
 use speechface::model::Model;
 use speechface::phones::Phone;
-use speechface_tests::data;
+use speechface_tests::{check_golden, data, fnv1a64};
 
 /// A deterministic 2 s signal: two gliding tones and an integer noise, amplitude-modulated.
 fn clip() -> Vec<i16> {
@@ -37,13 +37,6 @@ fn events() -> Vec<(Phone, f64)> {
         .collect()
 }
 
-fn fnv(h: &mut u64, bytes: [u8; 4]) {
-    for b in bytes {
-        *h ^= u64::from(b);
-        *h = h.wrapping_mul(0x0000_0100_0000_01b3);
-    }
-}
-
 fn render(model_file: &str) -> String {
     let bytes = std::fs::read(data(model_file)).unwrap();
     let m = Model::from_bytes(&bytes).unwrap();
@@ -64,14 +57,8 @@ fn render(model_file: &str) -> String {
         a.push_i16(chunk, |f| frames.push((f.pca.to_vec(), *f.landmarks)));
     }
     a.finish(|f| frames.push((f.pca.to_vec(), *f.landmarks)));
-    let (mut pca_hash, mut lm_hash) = (0xcbf2_9ce4_8422_2325u64, 0xcbf2_9ce4_8422_2325u64);
-    for (pca, lm) in &frames {
-        pca.iter()
-            .for_each(|v| fnv(&mut pca_hash, v.to_bits().to_le_bytes()));
-        lm.iter()
-            .flatten()
-            .for_each(|v| fnv(&mut lm_hash, v.to_bits().to_le_bytes()));
-    }
+    let pca_hash = fnv1a64(frames.iter().flat_map(|f| f.0.iter().copied()));
+    let lm_hash = fnv1a64(frames.iter().flat_map(|f| f.1.iter().flatten().copied()));
     let mut out = String::new();
     writeln!(
         out,
@@ -98,20 +85,7 @@ fn render(model_file: &str) -> String {
 }
 
 fn check(model_file: &str, golden: &str) {
-    let got = render(model_file);
-    let path = data(golden);
-    if std::env::var_os("SPEECHFACE_BLESS").is_some() {
-        std::fs::write(&path, &got).unwrap();
-        eprintln!("wrote {}", path.display());
-        return;
-    }
-    let want = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (create it with SPEECHFACE_BLESS=1)",
-            path.display()
-        )
-    });
-    assert_eq!(got, want, "{model_file}: the animator's bits changed");
+    check_golden(golden, &render(model_file), "the animator's bits");
 }
 
 #[test]

@@ -7,29 +7,14 @@ use speechface::model::{Arch, Model, Precision};
 use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
 use speechface_host::parity::{self, BurnReference};
 use speechface_host::prepare::Prepared;
-use speechface_host::train::model::{Arch as TrainArch, Sizes};
+use speechface_host::train::model::Arch as TrainArch;
 use speechface_host::train::training::{DeviceChoice, TrainOptions, train};
 use speechface_tests::fixtures::{self, tempdir};
-
-fn sizes() -> Sizes {
-    let mut s = Sizes::tiny();
-    s.text_hidden = vec![32, 32];
-    s.speech_hidden = vec![32];
-    s.conv[0].filters = 8;
-    s.conv[1].filters = 8;
-    s.dropout = 0.0;
-    s
-}
 
 #[test]
 fn trained_models_convert_and_keep_parity_in_every_mode() {
     let (prep, _) = fixtures::prepared_grid("parity");
-    let src = prep.parent().unwrap().join(
-        prep.file_name()
-            .unwrap()
-            .to_string_lossy()
-            .replace("-prep-", "-src-"),
-    );
+    let src = fixtures::tempdir_path("parity-src");
     let p = Prepared::read(&prep).unwrap();
     for (arch, want) in [
         (TrainArch::Multimodal, Arch::Multimodal),
@@ -37,7 +22,7 @@ fn trained_models_convert_and_keep_parity_in_every_mode() {
         (TrainArch::Text, Arch::Text),
     ] {
         let run = tempdir(&format!("parity-{}", arch.name()));
-        let mut o = TrainOptions::new(arch, sizes());
+        let mut o = TrainOptions::new(arch, fixtures::small_sizes());
         o.epochs = 25;
         o.patience = 1000;
         o.batch = 16;

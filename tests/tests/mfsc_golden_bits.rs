@@ -9,19 +9,7 @@ use std::fmt::Write as _;
 
 use speechface::mfsc::MfscConfig;
 use speechface_host::wav;
-use speechface_tests::{data, runtime_mfsc};
-
-/// FNV-1a, 64-bit, over the little-endian bytes of every value of every frame, in order.
-pub fn fnv1a64(frames: &[Vec<f32>]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for v in frames.iter().flatten() {
-        for b in v.to_bits().to_le_bytes() {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    h
-}
+use speechface_tests::{check_golden, data, fnv1a64, runtime_mfsc};
 
 fn render(wav_name: &str, label: &str, config: &MfscConfig) -> String {
     let audio = wav::read(&data(wav_name)).unwrap();
@@ -43,7 +31,12 @@ fn render(wav_name: &str, label: &str, config: &MfscConfig) -> String {
     )
     .unwrap();
     writeln!(out, "frames {}", frames.len()).unwrap();
-    writeln!(out, "fnv1a64 {:016x}", fnv1a64(&frames)).unwrap();
+    writeln!(
+        out,
+        "fnv1a64 {:016x}",
+        fnv1a64(frames.iter().flatten().copied())
+    )
+    .unwrap();
     let last = frames.len() - 1;
     for j in [0, 1, frames.len() / 2, last] {
         let words: Vec<String> = frames[j]
@@ -56,23 +49,7 @@ fn render(wav_name: &str, label: &str, config: &MfscConfig) -> String {
 }
 
 fn check(wav_name: &str, label: &str, config: MfscConfig, golden: &str) {
-    let got = render(wav_name, label, &config);
-    let path = data(golden);
-    if std::env::var_os("SPEECHFACE_BLESS").is_some() {
-        std::fs::write(&path, &got).unwrap();
-        eprintln!("wrote {}", path.display());
-        return;
-    }
-    let want = std::fs::read_to_string(&path).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (create it with SPEECHFACE_BLESS=1)",
-            path.display()
-        )
-    });
-    assert_eq!(
-        got, want,
-        "{golden}: MFSC bits changed; if deliberate, re-bless (see file header)"
-    );
+    check_golden(golden, &render(wav_name, label, &config), "MFSC bits");
 }
 
 #[test]

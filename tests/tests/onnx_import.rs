@@ -122,15 +122,7 @@ fn converted_onnx_models_keep_parity_with_tract() {
     // Also the placeholder pipeline (no corpus) converts: what the benchmark uses.
     let tract = TractModel::load(&data("onnx/tiny_preset_torch.onnx"), 40).unwrap();
     let parts = PipelineParts::placeholder(
-        speechface::model::MfscParams {
-            sample_rate: 16_000,
-            fps: 25.0,
-            ratio: 4,
-            bands: 40,
-            window_ms: 25.0,
-            f_lo: 0.0,
-            f_hi: 8000.0,
-        },
+        speechface::model::MfscParams::from(speechface::mfsc::MfscConfig::grid(16_000)),
         speechface::model::Windows {
             audio: 28,
             phones: 11,

@@ -6,7 +6,7 @@ use burn::prelude::*;
 use speechface_host::prepare::{Part, Prepared};
 use speechface_host::train::data::batch;
 use speechface_host::train::inference::Run;
-use speechface_host::train::model::{Arch, Sizes};
+use speechface_host::train::model::Arch;
 use speechface_host::train::training::{DeviceChoice, TrainOptions, model_config, train};
 use speechface_tests::fixtures::{self, tempdir};
 
@@ -22,22 +22,12 @@ fn fixture(name: &str) -> std::path::PathBuf {
     fixtures::prepared_grid(name).0
 }
 
-fn small() -> Sizes {
-    let mut s = Sizes::tiny();
-    s.text_hidden = vec![32, 32];
-    s.speech_hidden = vec![32];
-    s.conv[0].filters = 8;
-    s.conv[1].filters = 8;
-    s.dropout = 0.0;
-    s
-}
-
 #[test]
 fn gradients_reach_both_branches_of_the_multimodal_net() {
     let _turn = exclusive();
     let prep = fixture("grad");
     let p = Prepared::read(&prep).unwrap();
-    let config = model_config(&p, Arch::Multimodal, small()).unwrap();
+    let config = model_config(&p, Arch::Multimodal, fixtures::small_sizes()).unwrap();
     let device = Device::flex().autodiff();
     device.seed(3);
     let net = config.init(&device).unwrap();
@@ -71,7 +61,7 @@ fn gradients_reach_both_branches_of_the_multimodal_net() {
 }
 
 fn opts(arch: Arch, epochs: usize) -> TrainOptions {
-    let mut o = TrainOptions::new(arch, small());
+    let mut o = TrainOptions::new(arch, fixtures::small_sizes());
     o.epochs = epochs;
     o.patience = 1000;
     o.batch = 16;

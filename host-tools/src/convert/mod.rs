@@ -601,15 +601,7 @@ impl PipelineParts {
             ));
         }
         Ok(PipelineParts {
-            mfsc: MfscParams {
-                sample_rate: p.mfsc.sample_rate,
-                fps: p.mfsc.fps,
-                ratio: p.mfsc.ratio,
-                bands: p.mfsc.bands,
-                window_ms: p.mfsc.window_ms,
-                f_lo: p.mfsc.f_lo,
-                f_hi: p.mfsc.f_hi,
-            },
+            mfsc: p.mfsc,
             mean: le(&p.zscore.mean),
             std: le(&p.zscore.std),
             windows: Windows {
@@ -927,24 +919,14 @@ pub fn convert(
 }
 
 fn blob_size_hint(b: &Blob<'_>) -> usize {
-    let p = |p: &Params<'_>| match *p {
-        Params::F32 { weights, bias } => weights.len() + bias.len(),
-        Params::Int8 {
-            weights,
-            bias,
-            scale,
-            requant,
-            table,
-        } => weights.len() + bias.len() + scale.len() + requant.len() + table.len(),
-    };
     let n = &b.network;
     n.text
         .iter()
         .chain(&n.speech)
-        .map(|d| p(&d.params))
+        .chain(std::iter::once(&n.output))
+        .map(|d| d.params.byte_len())
         .sum::<usize>()
-        + n.conv.iter().map(|c| p(&c.params)).sum::<usize>()
-        + p(&n.output.params)
+        + n.conv.iter().map(|c| c.params.byte_len()).sum::<usize>()
         + b.shape.basis.len()
         + b.shape.mean.len()
         + b.zscore.mean.len() * 2

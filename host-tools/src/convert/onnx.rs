@@ -42,10 +42,7 @@ fn floats(t: &TensorProto) -> Option<(Vec<usize>, Vec<f32>)> {
         return None;
     }
     let v: Vec<f32> = if !t.raw_data.is_empty() {
-        t.raw_data
-            .chunks_exact(4)
-            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect()
+        speechface::model::le_f32s(&t.raw_data).collect()
     } else {
         t.float_data.clone()
     };

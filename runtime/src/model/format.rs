@@ -80,6 +80,30 @@ pub struct MfscParams {
     pub f_hi: f32,
 }
 
+impl MfscParams {
+    /// The runtime's configuration.
+    pub fn config(&self) -> crate::mfsc::MfscConfig {
+        crate::mfsc::MfscConfig::new(self.sample_rate, self.fps, self.ratio)
+            .with_bands(self.bands)
+            .with_window_ms(self.window_ms)
+            .with_freq_range(self.f_lo, self.f_hi)
+    }
+}
+
+impl From<crate::mfsc::MfscConfig> for MfscParams {
+    fn from(c: crate::mfsc::MfscConfig) -> Self {
+        MfscParams {
+            sample_rate: c.sample_rate,
+            fps: c.fps,
+            ratio: c.ratio,
+            bands: c.bands,
+            window_ms: c.window_ms,
+            f_lo: c.f_lo,
+            f_hi: c.f_hi_hz(),
+        }
+    }
+}
+
 /// Window lengths in frames, centred on the predicted frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -139,6 +163,22 @@ pub enum Params<'a> {
         /// Empty for the output layer.
         table: &'a [u8],
     },
+}
+
+impl Params<'_> {
+    /// Bytes of weights, biases and quantisation data.
+    pub fn byte_len(&self) -> usize {
+        match *self {
+            Params::F32 { weights, bias } => weights.len() + bias.len(),
+            Params::Int8 {
+                weights,
+                bias,
+                scale,
+                requant,
+                table,
+            } => weights.len() + bias.len() + scale.len() + requant.len() + table.len(),
+        }
+    }
 }
 
 /// A dense (fully connected) layer.

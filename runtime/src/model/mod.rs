@@ -116,6 +116,13 @@ pub fn encode(blob: &Blob<'_>, buf: &mut [u8]) -> Result<usize, Error> {
     Ok(HEADER_LEN + n)
 }
 
+/// The little-endian `f32` values of a tensor's bytes (as the blob stores them).
+pub fn le_f32s(bytes: &[u8]) -> impl Iterator<Item = f32> + '_ {
+    bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+}
+
 fn inconsistent(what: &'static str) -> Error {
     Error::ModelInconsistent { what }
 }
@@ -196,11 +203,7 @@ impl<'a> Model<'a> {
         if !(m.f_hi.is_finite()) {
             return Err(inconsistent("MFSC upper edge"));
         }
-        let config = MfscConfig::new(m.sample_rate, m.fps, m.ratio)
-            .with_bands(m.bands)
-            .with_window_ms(m.window_ms)
-            .with_freq_range(m.f_lo, m.f_hi);
-        let geometry = config.geometry()?;
+        let geometry = m.config().geometry()?;
         let bands = geometry.bands;
         let ratio = geometry.ratio;
         finite_f32s(
@@ -282,14 +285,13 @@ impl<'a> Model<'a> {
                     what: "a phone model needs at least one text layer",
                 });
             }
-            let mut width = kp * PHONE_COUNT;
-            for layer in &net.text {
-                check_dense(layer, width, Activation::Tanh, precision)?;
-                parameters += params_of(layer.inputs, layer.outputs);
-                width = layer.outputs as usize;
-                widest = widest.max(width);
-            }
-            text_width = width;
+            text_width = check_chain(
+                &net.text,
+                kp * PHONE_COUNT,
+                precision,
+                &mut parameters,
+                &mut widest,
+            )?;
         } else if !net.text.is_empty() {
             return Err(inconsistent("a speech model with text layers"));
         }
@@ -337,15 +339,14 @@ impl<'a> Model<'a> {
                 channels = filters;
                 len = pooled;
             }
-            let mut width = channels * len;
-            widest = widest.max(width);
-            for layer in &net.speech {
-                check_dense(layer, width, Activation::Tanh, precision)?;
-                parameters += params_of(layer.inputs, layer.outputs);
-                width = layer.outputs as usize;
-                widest = widest.max(width);
-            }
-            speech_width = width;
+            widest = widest.max(channels * len);
+            speech_width = check_chain(
+                &net.speech,
+                channels * len,
+                precision,
+                &mut parameters,
+                &mut widest,
+            )?;
         } else if !net.conv.is_empty() || !net.speech.is_empty() {
             return Err(inconsistent("a text model with speech layers"));
         }
@@ -415,11 +416,7 @@ impl<'a> Model<'a> {
 
     /// The MFSC configuration.
     pub fn mfsc_config(&self) -> MfscConfig {
-        let m = self.blob.mfsc;
-        MfscConfig::new(m.sample_rate, m.fps, m.ratio)
-            .with_bands(m.bands)
-            .with_window_ms(m.window_ms)
-            .with_freq_range(m.f_lo, m.f_hi)
+        self.blob.mfsc.config()
     }
 
     /// The MFSC frame geometry.
@@ -462,24 +459,32 @@ impl<'a> Model<'a> {
     /// Bytes of weights, biases and quantisation data (what stays in flash).
     pub fn weight_bytes(&self) -> usize {
         let net = &self.blob.network;
-        let p = |p: &Params<'_>| match *p {
-            Params::F32 { weights, bias } => weights.len() + bias.len(),
-            Params::Int8 {
-                weights,
-                bias,
-                scale,
-                requant,
-                table,
-            } => weights.len() + bias.len() + scale.len() + requant.len() + table.len(),
-        };
         net.text
             .iter()
             .chain(&net.speech)
-            .map(|d| p(&d.params))
-            .sum::<usize>()
-            + net.conv.iter().map(|c| p(&c.params)).sum::<usize>()
-            + p(&net.output.params)
+            .chain(core::iter::once(&net.output))
+            .map(|d| d.params.byte_len())
+            .chain(net.conv.iter().map(|c| c.params.byte_len()))
+            .sum()
     }
+}
+
+/// Checks a chain of `tanh` dense layers reading `width` inputs; returns the last width and
+/// counts parameters and the widest output.
+fn check_chain(
+    layers: &[Dense<'_>],
+    mut width: usize,
+    precision: Precision,
+    parameters: &mut usize,
+    widest: &mut usize,
+) -> Result<usize, Error> {
+    for layer in layers {
+        check_dense(layer, width, Activation::Tanh, precision)?;
+        *parameters += params_of(layer.inputs, layer.outputs);
+        width = layer.outputs as usize;
+        *widest = (*widest).max(width);
+    }
+    Ok(width)
 }
 
 fn params_of(inputs: u32, outputs: u32) -> usize {

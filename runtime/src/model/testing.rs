@@ -208,15 +208,7 @@ impl TestModel {
             name: "test",
             preset: "test",
             provenance: "random weights",
-            mfsc: MfscParams {
-                sample_rate: 16_000,
-                fps: 25.0,
-                ratio: 4,
-                bands: 40,
-                window_ms: 25.0,
-                f_lo: 0.0,
-                f_hi: 8000.0,
-            },
+            mfsc: MfscParams::from(crate::mfsc::MfscConfig::grid(16_000)),
             zscore: Normaliser {
                 mean: &self.mean,
                 std: &self.std,
