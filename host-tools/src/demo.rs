@@ -1,86 +1,55 @@
 //! `speechface demo`: the main job on a bundled real clip.
 //!
-//! No face model is shipped yet (it arrives with the shipped default model), so the demo runs the
-//! part that exists, the MFSC front-end, on CMU ARCTIC a0009 and shows it as a terminal picture.
+//! CMU ARCTIC a0009 (speaker slt, 16 kHz, "He turned sharply, and faced Gregson across the
+//! table.") with its real phone labels (the ARCTIC HTS full-context `.lab`) goes through the
+//! shipped multimodal model (`models/tiny-multimodal.sfm`, int8), exactly as
+//! `speechface animate` runs it. Everything it needs is compiled in: nothing to download.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use speechface::mfsc::MfscConfig;
-use speechface_host::{Error, features, wav};
+use crate::Error;
+use crate::animate::{self, Options, Outputs};
+use crate::visemes::Source;
 
-/// CMU ARCTIC a0009 (speaker slt, 16 kHz): "He turned sharply, and faced Gregson across the table."
-const CLIP: &[u8] = include_bytes!("../../tests/data/arctic_a0009.wav");
-const CLIP_NAME: &str = "arctic_a0009.wav";
+/// The shipped multimodal model.
+pub const MODEL: &[u8] = include_bytes!("../../models/tiny-multimodal.sfm");
+/// Its file name.
+pub const MODEL_NAME: &str = "tiny-multimodal.sfm";
+/// CMU ARCTIC a0009, speaker slt, 16 kHz mono.
+pub const CLIP: &[u8] = include_bytes!("../../tests/data/arctic_a0009.wav");
+/// Its file name.
+pub const CLIP_NAME: &str = "arctic_a0009.wav";
+/// Its phone labels (HTS full-context labels from the ARCTIC distribution).
+pub const LABELS: &[u8] = include_bytes!("../../tests/data/arctic_a0009_phone.lab");
+/// Their file name.
+pub const LABELS_NAME: &str = "arctic_a0009_phone.lab";
+/// What the speaker says.
+pub const SENTENCE: &str = "He turned sharply, and faced Gregson across the table.";
 
-pub fn run(out: &Path) -> Result<(), Error> {
-    let io = |path: &Path| {
-        let path = path.to_owned();
-        move |source| Error::Io { path, source }
+/// Writes the bundled model, clip and labels into `out/input/`, animates the clip into `out`,
+/// and returns what was made.
+pub fn run(out: &Path, progress: bool) -> Result<Outputs, Error> {
+    let input = out.join("input");
+    std::fs::create_dir_all(&input).map_err(|source| Error::Io {
+        path: input.clone(),
+        source,
+    })?;
+    let write = |name: &str, bytes: &[u8]| -> Result<PathBuf, Error> {
+        let p = input.join(name);
+        std::fs::write(&p, bytes).map_err(|source| Error::Io {
+            path: p.clone(),
+            source,
+        })?;
+        Ok(p)
     };
-    std::fs::create_dir_all(out).map_err(io(out))?;
-    let clip = out.join(CLIP_NAME);
-    std::fs::write(&clip, CLIP).map_err(io(&clip))?;
-    let audio = wav::read(&clip)?;
-    let config = MfscConfig::grid(audio.sample_rate);
-    let feats = features::compute(&audio, &config)?;
-    let csv = out.join("mfsc.csv");
-    feats.write_csv(&csv)?;
-
-    println!("speechface demo: \"He turned sharply, and faced Gregson across the table.\"");
-    println!(
-        "(CMU ARCTIC a0009, {:.2} s at {} Hz)\n",
-        audio.seconds(),
-        audio.sample_rate
-    );
-    println!("{}", picture(&feats, 72));
-    println!(
-        "MFSC: {} audio frames x {} bands (4 per video frame at 25 fps)",
-        feats.frames(),
-        feats.bands
-    );
-    println!("  features: {}", csv.display());
-    println!("  audio:    {}", clip.display());
-    println!();
-    println!("No face model is shipped yet: landmark animation arrives with the default model.");
-    println!(
-        "This demo runs the audio front-end that model will use, the same code as on the device."
-    );
-    Ok(())
-}
-
-/// A coarse log-mel spectrogram, low bands at the bottom, time left to right.
-fn picture(feats: &features::Features, width: usize) -> String {
-    const SHADES: &[u8] = b" .:-=+*#%@";
-    const ROWS: usize = 10;
-    let frames = feats.frames();
-    let cols = width.min(frames).max(1);
-    // Shade from the 20th percentile (room noise) to the loudest value.
-    let mut sorted = feats.data.clone();
-    sorted.sort_by(f32::total_cmp);
-    let lo = sorted.get(sorted.len() / 5).copied().unwrap_or(0.0);
-    let hi = sorted.last().copied().unwrap_or(0.0);
-    let span = (hi - lo).max(1e-6);
-    let mut text = String::new();
-    for row in (0..ROWS).rev() {
-        let bands = (row * feats.bands / ROWS)..((row + 1) * feats.bands / ROWS);
-        for c in 0..cols {
-            let frames_here =
-                (c * frames / cols)..((c + 1) * frames / cols).max(c * frames / cols + 1);
-            let mut sum = 0.0;
-            let mut n = 0;
-            for j in frames_here {
-                for b in bands.clone() {
-                    sum += feats.frame(j)[b];
-                    n += 1;
-                }
-            }
-            let level = ((sum / n as f32 - lo) / span * (SHADES.len() - 1) as f32)
-                .round()
-                .max(0.0) as usize;
-            text.push(SHADES[level.min(SHADES.len() - 1)] as char);
-        }
-        text.push('\n');
-    }
-    text.push_str(&"-".repeat(cols));
-    text
+    let model = write(MODEL_NAME, MODEL)?;
+    let clip = write(CLIP_NAME, CLIP)?;
+    let labels = write(LABELS_NAME, LABELS)?;
+    let opts = Options {
+        phones: Some(labels),
+        visemes: Some(Source::Phones),
+        progress,
+        ..Options::default()
+    };
+    animate::run(MODEL, &model, &clip, &opts, out)
 }

@@ -94,4 +94,38 @@ pub enum Error {
         /// What the runtime said.
         source: speechface::Error,
     },
+    /// An output could not be written.
+    #[error("{}: {message}", path.display())]
+    Output {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// A model that reads phones was given none.
+    #[error(
+        "{}: this {arch} model reads phone labels: pass `--phones ALIGN` (a TextGrid from MFA, \
+         an HTK/HTS .lab, or a `start end PHONE` .tsv), or animate without phones using the \
+         audio-only model {audio_only}",
+        path.display()
+    )]
+    NeedsPhones {
+        /// The model file.
+        path: PathBuf,
+        /// Its architecture.
+        arch: &'static str,
+        /// The audio-only model to use instead.
+        audio_only: String,
+    },
+    /// Phone labels could not be read.
+    #[error(transparent)]
+    Labels(#[from] crate::labels::LabelError),
+    /// A model could not be re-encoded.
+    #[error("{}: {source}", path.display())]
+    Convert {
+        /// The model file.
+        path: PathBuf,
+        /// What failed.
+        source: crate::convert::ConvertError,
+    },
 }

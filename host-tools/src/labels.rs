@@ -70,7 +70,10 @@ pub fn map_arpabet(label: &str) -> Option<Mapped> {
     match lower.as_str() {
         "sil" | "silence" => return Some(Mapped::Phone(Phone::SIL)),
         "sp" => return Some(Mapped::Phone(Phone::SP)),
-        "pau" | "h#" | "spn" | "brth" | "#" | "<eps>" | "sil_s" => return Some(Mapped::Pause),
+        // pocketsphinx marks silences and utterance edges as words: `<sil>`, `<s>`, `</s>`.
+        "pau" | "h#" | "spn" | "brth" | "#" | "<eps>" | "sil_s" | "<sil>" | "<s>" | "</s>" => {
+            return Some(Mapped::Pause);
+        }
         _ => {}
     }
     if lower.starts_with('+') && lower.ends_with('+') && lower.len() > 2 {
@@ -230,7 +233,13 @@ fn finish(
 /// Reads an HTK/HTS `.lab` file: `start end label` per line, times in 100 ns units; a
 /// full-context label's phone is the text between `-` and `+`.
 pub fn read_htk_lab(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
-    read_start_end_label(
+    parse_htk_lab(&read(path)?, path)
+}
+
+/// [`read_htk_lab`] on the file's text (`path` names it in errors).
+pub fn parse_htk_lab(text: &str, path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
+    parse_start_end_label(
+        text,
         path,
         1e7,
         full_context_phone,
@@ -246,7 +255,16 @@ fn read_start_end_label(
     phone_of: fn(&str) -> &str,
     usage: &str,
 ) -> Result<Vec<PhoneSegment>, LabelError> {
-    let text = read(path)?;
+    parse_start_end_label(&read(path)?, path, units_per_second, phone_of, usage)
+}
+
+fn parse_start_end_label(
+    text: &str,
+    path: &Path,
+    units_per_second: f64,
+    phone_of: fn(&str) -> &str,
+    usage: &str,
+) -> Result<Vec<PhoneSegment>, LabelError> {
     let mut segs = Vec::new();
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
@@ -545,6 +563,8 @@ mod tests {
         for pause in ["pau", "", "spn", "+NSN+", "+BREATH+", "h#"] {
             assert_eq!(map_arpabet(pause), Some(Mapped::Pause), "{pause}");
         }
+        assert_eq!(map_arpabet("<sil>"), Some(Mapped::Pause));
+        assert_eq!(map_arpabet("</s>"), Some(Mapped::Pause));
         assert_eq!(map_arpabet("xyz"), None);
         assert_eq!(map_arpabet("AH7"), None);
     }

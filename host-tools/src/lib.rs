@@ -17,8 +17,11 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod animate;
+pub mod card;
 pub mod convert;
 pub mod corpus;
+pub mod demo;
 mod error;
 pub mod eval;
 pub mod features;
@@ -28,6 +31,7 @@ pub mod parity;
 pub mod plot;
 pub mod prepare;
 pub mod progress;
+pub mod render;
 pub mod report;
 pub mod runtime;
 pub mod shape;
@@ -36,6 +40,7 @@ pub mod study;
 pub mod synth;
 #[cfg(feature = "train")]
 pub mod train;
+pub mod visemes;
 pub mod wav;
 
 pub use error::Error;

@@ -7,8 +7,6 @@ use clap::{Parser, Subcommand};
 use speechface::mfsc::MfscConfig;
 use speechface_host::{features, wav};
 
-mod demo;
-
 /// speechface: speech-driven lower-face animation for microcontrollers — desktop tools.
 #[derive(Parser)]
 #[command(version, about)]
@@ -145,8 +143,65 @@ enum Command {
         #[arg(long)]
         report: Option<PathBuf>,
     },
-    /// Run the main job on a bundled real clip (CMU ARCTIC a0009). No face model is shipped yet,
-    /// so for now this runs the audio front-end only and says so.
+    /// Animate a WAV file with a model: landmarks (CSV, JSON), an animation (GIF; MP4 with the
+    /// audio where ffmpeg is installed) and a plot of the PCA parameters, through the same
+    /// runtime code the device runs.
+    Animate {
+        /// The model file (.sfm), e.g. models/tiny-multimodal.sfm.
+        model: PathBuf,
+        /// Mono WAV at the model's sample rate.
+        input: PathBuf,
+        /// Phone alignment: .TextGrid (MFA), .lab (HTK/HTS), .tsv (`start end PHONE`, seconds)
+        /// or .segs (Festival). Needed by models that read phones.
+        #[arg(long)]
+        phones: Option<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// The runtime's float path (an int8 model's weights dequantised) instead of int8.
+        #[arg(long)]
+        f32: bool,
+        /// Also write visemes.csv (15 OVR visemes per frame) from the phones or the landmarks.
+        #[arg(long, value_enum)]
+        visemes: Option<speechface_host::visemes::Source>,
+        /// Frame of the landmarks in the outputs, WIDTHxHEIGHT px (the model's is 150x150).
+        #[arg(long, default_value = "150x150", value_parser = parse_frame)]
+        frame: (f32, f32),
+        /// Samples per push into the animator (default: 10 ms).
+        #[arg(long)]
+        chunk: Option<usize>,
+        /// Width of the animation in px.
+        #[arg(long, default_value_t = 320)]
+        video_width: u32,
+        /// No GIF or MP4.
+        #[arg(long)]
+        no_video: bool,
+        /// The ffmpeg to use for the MP4 (default: ffmpeg on PATH, if any).
+        #[arg(long)]
+        ffmpeg: Option<PathBuf>,
+    },
+    /// Write a model card (NAME.md) from a model file and the reports that made it.
+    Card {
+        /// The model file (.sfm).
+        model: PathBuf,
+        /// The training run folder (run.json, pipeline.json).
+        #[arg(long)]
+        run: PathBuf,
+        /// The evaluation report (report.json from `eval` or `study`).
+        #[arg(long)]
+        eval: PathBuf,
+        /// The parity report (`parity --report`).
+        #[arg(long)]
+        parity: PathBuf,
+        /// The command that regenerates the model, quoted in the card.
+        #[arg(long)]
+        command: String,
+        /// Output Markdown file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The main job on a bundled real clip: CMU ARCTIC a0009 and its real phone labels through
+    /// the shipped multimodal model, as `animate` runs it.
     Demo {
         /// Where to write the outputs.
         #[arg(long, default_value = "speechface-demo")]
@@ -278,6 +333,18 @@ enum ImportFormat {
     Grid,
     Savee,
     Folder,
+}
+
+/// `WIDTHxHEIGHT` in px.
+fn parse_frame(s: &str) -> Result<(f32, f32), String> {
+    let bad = || format!("`{s}`: expected WIDTHxHEIGHT in px, e.g. 640x480");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: f32 = w.trim().parse().map_err(|_| bad())?;
+    let h: f32 = h.trim().parse().map_err(|_| bad())?;
+    if !(w.is_finite() && h.is_finite() && w >= 1.0 && h >= 1.0 && w <= 1e5 && h <= 1e5) {
+        return Err(bad());
+    }
+    Ok((w, h))
 }
 
 fn main() -> ExitCode {
@@ -527,7 +594,81 @@ wrote {}",
             Ok(())
         }
         Command::Corpus { command } => corpus(command),
-        Command::Demo { out } => Ok(demo::run(&out)?),
+        Command::Animate {
+            model,
+            input,
+            phones,
+            out,
+            f32,
+            visemes,
+            frame,
+            chunk,
+            video_width,
+            no_video,
+            ffmpeg,
+        } => {
+            let bytes = speechface_host::runtime::read_model(&model)?;
+            let opts = speechface_host::animate::Options {
+                phones,
+                f32,
+                visemes,
+                frame,
+                chunk,
+                no_video,
+                ffmpeg,
+                video_width,
+                progress: true,
+            };
+            let o = speechface_host::animate::run(&bytes, &model, &input, &opts, &out)?;
+            print!("{}", o.summary());
+            Ok(())
+        }
+        Command::Card {
+            model,
+            run,
+            eval,
+            parity,
+            command,
+            out,
+        } => {
+            use speechface_host::card;
+            let bytes = speechface_host::runtime::read_model(&model)?;
+            let file_name = model
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let text = card::write(&card::Sources {
+                file_name: &file_name,
+                bytes: &bytes,
+                run: &card::read_json(&run.join("run.json"))?,
+                pipeline: &card::read_json(&run.join("pipeline.json"))?,
+                eval: &card::read_json(&eval)?,
+                parity: &card::read_json(&parity)?,
+                command: &command,
+            })
+            .map_err(|e| format!("{}: {e}", model.display()))?;
+            std::fs::write(&out, text).map_err(|e| format!("{}: {e}", out.display()))?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+        Command::Demo { out } => {
+            use speechface_host::demo;
+            println!("speechface demo: \"{}\"", demo::SENTENCE);
+            println!(
+                "(CMU ARCTIC a0009 with its phone labels, through the shipped model {})\n",
+                demo::MODEL_NAME
+            );
+            let o = demo::run(&out, true)?;
+            print!("{}", o.summary());
+            if let Some(gif) = &o.gif {
+                println!(
+                    "\nOpen the animation in a browser or image viewer (e.g. `xdg-open {}`); \
+                     pca.png shows the shape parameters and the lip gap with the phones.",
+                    gif.display()
+                );
+            }
+            Ok(())
+        }
         Command::Features {
             input,
             fps,

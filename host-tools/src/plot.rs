@@ -21,7 +21,7 @@ pub struct PlotError {
     pub message: String,
 }
 
-fn fonts() {
+pub(crate) fn fonts() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // Only fails for an unreadable font, which the bundled one is not.
@@ -160,6 +160,115 @@ pub fn loss_curve(epochs: &[(usize, f64, f64)], title: &str, path: &Path) -> Res
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
+        .map_err(|x| e(x.to_string()))?;
+    root.present().map_err(|x| e(x.to_string()))
+}
+
+/// The PCA parameters of an animation over time (top) and the inner-lip gap with the phones
+/// (bottom). `pca[i]` holds frame `i`'s parameters; `phones` the phone shown at each frame.
+pub fn pca_over_time(
+    times: &[f64],
+    pca: &[Vec<f32>],
+    gap: &[f64],
+    phones: Option<&[crate::labels::PhoneSegment]>,
+    title: &str,
+    path: &Path,
+) -> Result<(), PlotError> {
+    fonts();
+    let e = err(path);
+    let root = BitMapBackend::new(path, (1200, 800)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let (top, bottom) = root.split_vertically(480);
+    let t_end = times.last().copied().unwrap_or(0.0).max(0.04) + 0.02;
+    let k = pca.first().map_or(0, Vec::len);
+    let lim = pca
+        .iter()
+        .flatten()
+        .map(|v| f64::from(v.abs()))
+        .filter(|v| v.is_finite())
+        .fold(1.0f64, f64::max)
+        * 1.05;
+    let mut chart = ChartBuilder::on(&top)
+        .caption(format!("{title}: PCA parameters"), ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(30)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0f64..t_end, -lim..lim)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .y_desc("px")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    for c in 0..k {
+        let color = Palette99::pick(c).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                times.iter().zip(pca).map(|(&t, p)| (t, f64::from(p[c]))),
+                color.stroke_width(if c < 3 { 2 } else { 1 }),
+            ))
+            .map_err(|x| e(x.to_string()))?
+            .label(format!("b{}", c + 1))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    let g_hi = gap
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(1.0f64, f64::max)
+        * 1.25;
+    let mut chart = ChartBuilder::on(&bottom)
+        .caption("inner-lip gap", ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(0f64..t_end, 0f64..g_hi)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("px")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    if let Some(segs) = phones {
+        let shade = RGBColor(235, 235, 245);
+        for (i, s) in segs
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| !s.phone.is_silence())
+        {
+            if i % 2 == 0 {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(s.start, 0.0), (s.end, g_hi)],
+                        shade.filled(),
+                    )))
+                    .map_err(|x| e(x.to_string()))?;
+            }
+            let color = if s.phone.is_bilabial() { RED } else { BLACK };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    s.phone.name().to_owned(),
+                    (0.5 * (s.start + s.end) - 0.012, g_hi * 0.97),
+                    ("sans-serif", 13).into_font().color(&color),
+                )))
+                .map_err(|x| e(x.to_string()))?;
+        }
+    }
+    chart
+        .draw_series(LineSeries::new(
+            times.iter().zip(gap).map(|(&t, &g)| (t, g)),
+            BLUE.stroke_width(2),
+        ))
         .map_err(|x| e(x.to_string()))?;
     root.present().map_err(|x| e(x.to_string()))
 }

@@ -87,6 +87,15 @@ fn rotate_onto(v: &mut [f64; DIM], reference: &[f64]) {
     }
 }
 
+/// One shape aligned onto a centred unit-size `reference` (such as a GPA mean): centred,
+/// scaled to unit size and rotated onto it; `None` for a degenerate shape.
+pub fn align_onto(s: &Shape, reference: &[f64]) -> Option<[f64; DIM]> {
+    let mut v = flatten(s);
+    normalise(&mut v)?;
+    rotate_onto(&mut v, reference);
+    Some(v)
+}
+
 /// Generalized Procrustes Analysis: returns the unit-size mean and the aligned shapes (degenerate
 /// shapes are skipped). The mean is turned so that its mouth corners lie on a horizontal line, so
 /// the result does not depend on how any input shape was placed, sized or turned.

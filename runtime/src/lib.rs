@@ -8,7 +8,8 @@
 //! ([`quant`]), its kernels ([`kernels`], each a reference/fast pair) and the network
 //! ([`network`], int8 and `f32`); the streaming [`animator`], which turns audio samples and phone
 //! events into landmark frames; and the alphabets shared with the host: the 41-symbol phone
-//! inventory ([`phones`]) and the 36 lower-face landmarks ([`landmarks`]).
+//! inventory ([`phones`]) and the 36 lower-face landmarks ([`landmarks`]); and [`rig`], which turns
+//! landmarks into rate-limited actuator commands (jaw, lip width, lip corners).
 //! The same code computes the training features on the host (crate `speechface-host`) and the
 //! inference features on the device, so the network sees on the device what it saw in training.
 //!
@@ -71,6 +72,7 @@ pub mod model;
 pub mod network;
 pub mod phones;
 pub mod quant;
+pub mod rig;
 
 pub use crc::crc32;
 pub use error::Error;

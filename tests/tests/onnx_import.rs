@@ -65,6 +65,10 @@ fn pytorch_exports_import_to_the_network_pytorch_ran() {
         assert_eq!(net.arch, Arch::Multimodal, "{name}");
         assert_eq!(net.conv.len(), 2);
         assert_eq!(net.output.outputs, 90);
+        // `speechface convert NET.onnx` goes through the same importer.
+        let (via_cli, provenance) = convert::import(&path, 40).unwrap();
+        assert_eq!(via_cli, net, "{name}");
+        assert!(provenance.contains(&format!("{name}.onnx")), "{provenance}");
         let tract = TractModel::load(&path, 40).unwrap();
         let io = io(name);
         for ((ph, mf), want) in io.phonemes.iter().zip(&io.mfsc).zip(&io.pca) {

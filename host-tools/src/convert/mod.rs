@@ -18,6 +18,9 @@
 pub mod burn;
 #[cfg(feature = "onnx")]
 pub mod onnx;
+mod unpack;
+
+pub use unpack::to_f32;
 
 use std::path::PathBuf;
 
@@ -990,10 +993,19 @@ pub fn import(input: &std::path::Path, bands: usize) -> Result<(FloatNet, String
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("onnx"))
     {
+        #[cfg(feature = "onnx")]
+        {
+            let net = onnx::import(input, bands)?;
+            return Ok((
+                net,
+                format!("ONNX file {} (imported with tract-onnx)", input.display()),
+            ));
+        }
+        #[cfg(not(feature = "onnx"))]
         return Err(ConvertError::File {
             path: input.to_owned(),
-            message: "ONNX import is not in this release yet; convert a `speechface train` run \
-                      folder instead"
+            message: "ONNX import needs tract: rebuild with \
+                      `cargo build --release -p speechface-host --features onnx`"
                 .into(),
         });
     }

@@ -1,0 +1,457 @@
+//! `speechface animate`: a WAV file (and its phones) through the device runtime, to landmark
+//! files, an animation and a plot.
+//!
+//! The audio goes through [`speechface::animator::Animator`] in chunks of 10 ms, phone events
+//! pushed before the audio that reaches them, exactly as on a device; the model runs int8 (or,
+//! with `f32`, the runtime's float path on the same weights, see [`crate::convert::to_f32`]).
+//!
+//! Outputs in the output folder:
+//! - `landmarks.csv`: `frame,time,x0,y0,…,x35,y35`, time in seconds at the frame's centre;
+//! - `landmarks.json`: the same with the phone and PCA parameters of each frame, and the
+//!   model, input and timing;
+//! - `animation.gif` (and `animation.mp4` with the audio, where `ffmpeg` is installed): the
+//!   lower face as outlines, with the time, phone and viseme;
+//! - `pca.png`: the PCA parameters and the inner-lip gap over time, phones marked;
+//! - `visemes.csv` when asked for ([`crate::visemes`]).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+use speechface::animator::Viewport;
+use speechface::landmarks::{INNER_LIP_BOTTOM, INNER_LIP_TOP, LANDMARK_COUNT};
+use speechface::model::{Model, Precision};
+use speechface::phones::Phone;
+
+use crate::labels::{self, PhoneSegment};
+use crate::render::{self, Canvas, Picture};
+use crate::runtime::{self, AnimatedFrame};
+use crate::visemes::{self, Source};
+use crate::{Error, wav};
+
+/// The shipped audio-only model, suggested when phones are missing.
+pub const AUDIO_ONLY_MODEL: &str = "models/tiny-audio.sfm";
+
+/// What to do.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Phone alignment (TextGrid, .lab, .tsv, .segs).
+    pub phones: Option<PathBuf>,
+    /// Run the runtime's float path (int8 models are dequantised).
+    pub f32: bool,
+    /// Write `visemes.csv` from this source.
+    pub visemes: Option<Source>,
+    /// Size of the landmarks' frame, px (the model's is 150 × 150).
+    pub frame: (f32, f32),
+    /// Samples per push (default 10 ms).
+    pub chunk: Option<usize>,
+    /// Skip the GIF and MP4.
+    pub no_video: bool,
+    /// `ffmpeg` to use (default: the one on `PATH`, if any).
+    pub ffmpeg: Option<PathBuf>,
+    /// Width of the animation, px.
+    pub video_width: u32,
+    /// Progress bars.
+    pub progress: bool,
+}
+
+impl Default for Options {
+    fn default() -> Options {
+        Options {
+            phones: None,
+            f32: false,
+            visemes: None,
+            frame: (150.0, 150.0),
+            chunk: None,
+            no_video: false,
+            ffmpeg: None,
+            video_width: 320,
+            progress: false,
+        }
+    }
+}
+
+/// What was made.
+#[derive(Debug, Clone)]
+pub struct Outputs {
+    /// The frames.
+    pub frames: Vec<AnimatedFrame>,
+    /// Video frame rate.
+    pub fps: f64,
+    /// Audio length, s.
+    pub audio_seconds: f64,
+    /// Time the runtime took over the whole file, s.
+    pub runtime_seconds: f64,
+    /// Precision that ran.
+    pub precision: &'static str,
+    /// Lookahead of the animator, ms.
+    pub lookahead_ms: f32,
+    /// `landmarks.csv`.
+    pub csv: PathBuf,
+    /// `landmarks.json`.
+    pub json: PathBuf,
+    /// `pca.png`.
+    pub plot: PathBuf,
+    /// `animation.gif`, unless `no_video`.
+    pub gif: Option<PathBuf>,
+    /// `animation.mp4`, where `ffmpeg` ran.
+    pub mp4: Option<PathBuf>,
+    /// Why there is no MP4.
+    pub mp4_note: Option<String>,
+    /// `visemes.csv`, when asked for.
+    pub visemes: Option<PathBuf>,
+    /// Things the user should know (phones given to an audio-only model, …).
+    pub notes: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct JsonFrame<'a> {
+    frame: u64,
+    time: f64,
+    phone: &'a str,
+    pca: &'a [f32],
+    landmarks: &'a [[f32; 2]],
+}
+
+#[derive(Serialize)]
+struct JsonOut<'a> {
+    format: &'static str,
+    model: &'a str,
+    model_file: String,
+    precision: &'static str,
+    audio: String,
+    sample_rate: u32,
+    phones: Option<String>,
+    fps: f64,
+    frame_px: [f32; 2],
+    lookahead_ms: f32,
+    frames: Vec<JsonFrame<'a>>,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |source| Error::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// Runs `model` (the bytes of `model_path`) over `input` and writes the outputs into `out`.
+pub fn run(
+    model_bytes: &[u8],
+    model_path: &Path,
+    input: &Path,
+    opts: &Options,
+    out: &Path,
+) -> Result<Outputs, Error> {
+    let stored = runtime::open(model_path, model_bytes)?;
+    let f32_bytes;
+    let model: Model<'_> = if opts.f32 && stored.precision() == Precision::Int8 {
+        f32_bytes = crate::convert::to_f32(&stored).map_err(|source| Error::Convert {
+            path: model_path.to_owned(),
+            source,
+        })?;
+        runtime::open(model_path, &f32_bytes)?
+    } else {
+        stored
+    };
+    let precision = match model.precision() {
+        Precision::Int8 => "int8",
+        Precision::F32 => "f32",
+    };
+    let mut notes = Vec::new();
+    if !opts.f32 && model.precision() == Precision::F32 {
+        notes.push("the model is stored in f32: the float path ran".to_owned());
+    }
+    let arch = model.arch();
+    let segments: Option<Vec<PhoneSegment>> = match &opts.phones {
+        Some(p) => Some(labels::read_any(p)?),
+        None if arch.uses_phones() => {
+            return Err(Error::NeedsPhones {
+                path: model_path.to_owned(),
+                arch: arch.name(),
+                audio_only: AUDIO_ONLY_MODEL.to_owned(),
+            });
+        }
+        None => None,
+    };
+    if segments.is_some() && !arch.uses_phones() {
+        notes.push(format!(
+            "the {} model does not read phones: they are shown, not used",
+            arch.name()
+        ));
+    }
+    let audio = wav::read(input)?;
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let cfg = model.mfsc_config();
+    let fps = f64::from(cfg.fps);
+    let req = runtime::requirements(&model).map_err(|source| Error::Runtime {
+        path: model_path.to_owned(),
+        source,
+    })?;
+    let events = segments.as_deref().map(runtime::events).unwrap_or_default();
+    let viewport = Viewport::fit(model.frame_px(), opts.frame.0, opts.frame.1);
+    let chunk = opts
+        .chunk
+        .unwrap_or((audio.sample_rate / 100) as usize)
+        .max(1);
+
+    let bar = crate::progress::bar(audio.len() as u64, "animate", opts.progress);
+    let started = Instant::now();
+    let frames = runtime::animate(&model, &audio, &events, viewport, chunk, |n| bar.inc(n))?;
+    let runtime_seconds = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+
+    // Phones to show: the model's own for models that read them, the labels' otherwise.
+    let shown: Vec<Phone> = frames
+        .iter()
+        .map(|f| match (&segments, arch.uses_phones()) {
+            (Some(s), false) => labels::phone_at(s, f.time),
+            _ => f.phone,
+        })
+        .collect();
+    let times: Vec<f64> = frames.iter().map(|f| f.time).collect();
+
+    let csv = out.join("landmarks.csv");
+    write_csv(&csv, &frames)?;
+    let json = out.join("landmarks.json");
+    let doc = JsonOut {
+        format: "speechface-animation",
+        model: model.name(),
+        model_file: model_path.display().to_string(),
+        precision,
+        audio: input.display().to_string(),
+        sample_rate: audio.sample_rate,
+        phones: opts.phones.as_ref().map(|p| p.display().to_string()),
+        fps,
+        frame_px: [opts.frame.0, opts.frame.1],
+        lookahead_ms: req.lookahead_ms,
+        frames: frames
+            .iter()
+            .zip(&shown)
+            .map(|(f, p)| JsonFrame {
+                frame: f.index,
+                time: f.time,
+                phone: p.name(),
+                pca: &f.pca,
+                landmarks: &f.landmarks,
+            })
+            .collect(),
+    };
+    let text = serde_json::to_string(&doc).map_err(|e| Error::Output {
+        path: json.clone(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&json, text).map_err(io(&json))?;
+
+    let weights = opts.visemes.map(|source| match (source, &segments) {
+        (Source::Phones, Some(s)) => Ok(visemes::from_phones(s, &times)),
+        (Source::Phones, None) => Err(Error::Output {
+            path: out.join("visemes.csv"),
+            message: "visemes from phones need `--phones ALIGN`; use `--visemes landmarks` \
+                      without labels"
+                .into(),
+        }),
+        (Source::Landmarks, _) => {
+            let m: Vec<f32> = speechface::model::le_f32s(model.blob().shape.mean).collect();
+            let mean: crate::landmarks::Shape = std::array::from_fn(|i| {
+                let at = |j: usize| f64::from(m.get(j).copied().unwrap_or(0.0));
+                [at(2 * i), at(2 * i + 1)]
+            });
+            Ok(visemes::from_landmarks(
+                &to_model_frame(&frames, viewport),
+                &mean,
+            ))
+        }
+    });
+    let (weights, viseme_file) = match weights {
+        Some(w) => {
+            let w = w?;
+            let p = out.join("visemes.csv");
+            visemes::write_csv(&p, &times, &w)?;
+            (Some(w), Some(p))
+        }
+        None => (None, None),
+    };
+
+    let plot = out.join("pca.png");
+    let scale = f64::from(viewport.scale).max(1e-9);
+    let gap: Vec<f64> = frames
+        .iter()
+        .map(|f| inner_gap(&f.landmarks) / scale)
+        .collect();
+    let pca: Vec<Vec<f32>> = frames.iter().map(|f| f.pca.clone()).collect();
+    let shown_segments = segments
+        .clone()
+        .unwrap_or_else(|| segments_of(&times, &shown, fps));
+    crate::plot::pca_over_time(
+        &times,
+        &pca,
+        &gap,
+        Some(&shown_segments),
+        model.name(),
+        &plot,
+    )
+    .map_err(|e| Error::Output {
+        path: e.path,
+        message: e.message,
+    })?;
+
+    let canvas = Canvas::new(opts.frame, opts.video_width);
+    let draw = |i: usize, rgb: &mut [u8]| {
+        let f = &frames[i];
+        let mut caption = format!("{:6.2} s   {}", f.time, shown[i].name());
+        if let Some(w) = &weights {
+            caption.push_str("   viseme ");
+            caption.push_str(visemes::NAMES[visemes::strongest(&w[i])]);
+        }
+        canvas.draw(
+            &Picture {
+                landmarks: &f.landmarks,
+                caption,
+            },
+            rgb,
+        )
+    };
+    let (mut gif, mut mp4, mut mp4_note) = (None, None, None);
+    if !opts.no_video {
+        let p = out.join("animation.gif");
+        let n = render::gif_frames(frames.len(), fps);
+        let bar = crate::progress::bar(n as u64, "gif", opts.progress);
+        let video = render::Video {
+            canvas: &canvas,
+            frames: frames.len(),
+            fps,
+        };
+        render::write_gif(&p, video, draw, || bar.inc(1))?;
+        bar.finish_and_clear();
+        gif = Some(p);
+        match render::find_ffmpeg(opts.ffmpeg.as_deref()) {
+            Some(ff) => {
+                let p = out.join("animation.mp4");
+                let bar = crate::progress::bar(frames.len() as u64, "mp4", opts.progress);
+                render::write_mp4(&ff, &p, input, video, draw, || bar.inc(1))?;
+                bar.finish_and_clear();
+                mp4 = Some(p);
+            }
+            None => {
+                mp4_note = Some(
+                    "no MP4: ffmpeg is not on PATH (install it, e.g. `apt-get install ffmpeg`, \
+                     or pass --ffmpeg PATH)"
+                        .into(),
+                )
+            }
+        }
+    }
+    Ok(Outputs {
+        fps,
+        audio_seconds: audio.seconds(),
+        runtime_seconds,
+        precision,
+        lookahead_ms: req.lookahead_ms,
+        csv,
+        json,
+        plot,
+        gif,
+        mp4,
+        mp4_note,
+        visemes: viseme_file,
+        notes,
+        frames,
+    })
+}
+
+/// The inner-lip gap of a frame (px of its frame).
+pub fn inner_gap(landmarks: &[[f32; 2]; LANDMARK_COUNT]) -> f64 {
+    f64::from(landmarks[INNER_LIP_BOTTOM][1] - landmarks[INNER_LIP_TOP][1])
+}
+
+/// Landmarks back in the model's 150 px frame.
+fn to_model_frame(frames: &[AnimatedFrame], v: Viewport) -> Vec<crate::landmarks::Shape> {
+    let s = f64::from(v.scale).max(1e-9);
+    frames
+        .iter()
+        .map(|f| {
+            std::array::from_fn(|i| {
+                let [x, y] = f.landmarks[i];
+                [
+                    (f64::from(x) - f64::from(v.x)) / s,
+                    (f64::from(y) - f64::from(v.y)) / s,
+                ]
+            })
+        })
+        .collect()
+}
+
+/// Runs of equal phones as segments (for the plot, when no labels were read).
+fn segments_of(times: &[f64], phones: &[Phone], fps: f64) -> Vec<PhoneSegment> {
+    let half = 0.5 / fps;
+    let mut out: Vec<PhoneSegment> = Vec::new();
+    for (&t, &p) in times.iter().zip(phones) {
+        match out.last_mut() {
+            Some(s) if s.phone == p => s.end = t + half,
+            _ => out.push(PhoneSegment {
+                start: t - half,
+                end: t + half,
+                phone: p,
+            }),
+        }
+    }
+    out
+}
+
+/// Writes `frame,time,x0,y0,…,x35,y35`.
+pub fn write_csv(path: &Path, frames: &[AnimatedFrame]) -> Result<(), Error> {
+    use std::fmt::Write as _;
+    let mut text = String::from("frame,time");
+    for i in 0..LANDMARK_COUNT {
+        let _ = write!(text, ",x{i},y{i}");
+    }
+    text.push('\n');
+    for f in frames {
+        let _ = write!(text, "{},{:.6}", f.index, f.time);
+        for [x, y] in f.landmarks {
+            let _ = write!(text, ",{x:.4},{y:.4}");
+        }
+        text.push('\n');
+    }
+    std::fs::write(path, text).map_err(io(path))
+}
+
+impl Outputs {
+    /// A summary for the terminal.
+    pub fn summary(&self) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "{} frames at {} fps from {:.2} s of audio; the runtime ({}) took {:.3} s ({:.0}× real \
+             time), lookahead {:.1} ms",
+            self.frames.len(),
+            self.fps,
+            self.audio_seconds,
+            self.precision,
+            self.runtime_seconds,
+            self.audio_seconds / self.runtime_seconds.max(1e-9),
+            self.lookahead_ms
+        );
+        let mut line = |what: &str, p: &Path| {
+            let _ = writeln!(s, "  {what:<10} {}", p.display());
+        };
+        line("landmarks", &self.csv);
+        line("json", &self.json);
+        line("plot", &self.plot);
+        if let Some(p) = &self.gif {
+            line("animation", p);
+        }
+        if let Some(p) = &self.mp4 {
+            line("video", p);
+        }
+        if let Some(p) = &self.visemes {
+            line("visemes", p);
+        }
+        for n in self.mp4_note.iter().chain(&self.notes) {
+            let _ = writeln!(s, "  note: {n}");
+        }
+        s
+    }
+}

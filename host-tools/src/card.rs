@@ -1,0 +1,272 @@
+//! Model cards (`speechface card`): a shipped model's `NAME.md`, written from the model file
+//! itself and the reports of the commands that made it (training run, evaluation, parity), so
+//! the figures in the card are the ones measured on that very file.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde_json::Value;
+use speechface::model::Model;
+
+use crate::Error;
+
+/// What a card is made from.
+pub struct Sources<'a> {
+    /// The model file's name in `models/`.
+    pub file_name: &'a str,
+    /// The model file.
+    pub bytes: &'a [u8],
+    /// The training run's `run.json`.
+    pub run: &'a Value,
+    /// The run's `pipeline.json`.
+    pub pipeline: &'a Value,
+    /// `speechface eval` / `study` report (`report.json`).
+    pub eval: &'a Value,
+    /// `speechface parity --report` output.
+    pub parity: &'a Value,
+    /// The command that regenerates the model.
+    pub command: &'a str,
+}
+
+/// Reads a JSON file, naming it in errors.
+pub fn read_json(path: &Path) -> Result<Value, Error> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    serde_json::from_str(&text).map_err(|e| Error::Output {
+        path: path.to_owned(),
+        message: format!("not a JSON report ({e})"),
+    })
+}
+
+fn num(v: &Value, path: &[&str]) -> Option<f64> {
+    path.iter().try_fold(v, |v, k| v.get(*k))?.as_f64()
+}
+
+fn text<'v>(v: &'v Value, path: &[&str]) -> &'v str {
+    path.iter()
+        .try_fold(v, |v, k| v.get(*k))
+        .and_then(Value::as_str)
+        .unwrap_or("?")
+}
+
+fn fmt(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "?".into(), |x| format!("{x:.digits$}"))
+}
+
+/// The card's Markdown.
+pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
+    let m = Model::from_bytes(s.bytes)?;
+    let req = crate::runtime::requirements(&m)?;
+    let d = m.dims();
+    let b = m.blob();
+    let cfg = m.mfsc_config();
+    let arch = m.arch().name();
+    let row = s
+        .eval
+        .get("rows")
+        .and_then(Value::as_array)
+        .and_then(|rows| {
+            rows.iter()
+                .find(|r| r.get("arch").and_then(Value::as_str) == Some(arch))
+        })
+        .cloned()
+        .unwrap_or(Value::Null);
+    let f = |k: &[&str]| num(&row, &[&["figures"][..], k].concat());
+    let path_row = |name: &str| {
+        s.parity
+            .get("paths")
+            .and_then(Value::as_array)
+            .and_then(|p| {
+                p.iter()
+                    .find(|r| r.get("path").and_then(Value::as_str) == Some(name))
+            })
+            .cloned()
+            .unwrap_or(Value::Null)
+    };
+    let (pf, pi) = (path_row("runtime f32"), path_row("runtime int8"));
+    let o = &s.run["options"];
+    let split = &s.pipeline["split"];
+    let speakers = |k: &str| {
+        split[k]
+            .as_array()
+            .map(|a| {
+                a.iter()
+                    .filter_map(Value::as_str)
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            })
+            .unwrap_or_default()
+    };
+    let passed = s
+        .parity
+        .get("checks")
+        .and_then(Value::as_array)
+        .is_some_and(|c| c.iter().all(|c| c["ok"].as_bool() == Some(true)));
+
+    let mut t = String::new();
+    let _ = writeln!(t, "# {} — `{}`\n", b.name, s.file_name);
+    let _ = writeln!(
+        t,
+        "A **{arch}** network of the **{}** preset, int8, for the speechface runtime. Trained on \
+         **synthetic data** (the GRID-like corpus that `speechface corpus synth` makes), not on \
+         GRID: its figures are figures on synthetic speech and faces.\n",
+        b.preset
+    );
+    let _ = writeln!(
+        t,
+        "*This card is written by `speechface card` from the model file and the reports of the commands that made it; regenerate both with `{}`.*\n",
+        s.command
+    );
+    let _ = writeln!(t, "## The file");
+    let _ = writeln!(t, "| | |\n|---|---|");
+    let _ = writeln!(
+        t,
+        "| size | {} bytes (CRC-32 of the file `{:08x}`) |",
+        s.bytes.len(),
+        speechface::crc32(s.bytes)
+    );
+    let _ = writeln!(
+        t,
+        "| parameters | {} ({} bytes of weights and quantisation data) |",
+        d.parameters,
+        m.weight_bytes()
+    );
+    let _ = writeln!(
+        t,
+        "| RAM | {} bytes of animator workspace + {} bytes of animator state (`Animator<{}>`) = {} bytes, stack not included |",
+        req.workspace_bytes(),
+        req.state_bytes,
+        m.geometry().fft_len,
+        req.workspace_bytes() + req.state_bytes
+    );
+    let _ = writeln!(
+        t,
+        "| lookahead | {} video frames, {:.1} ms |",
+        req.lookahead_frames, req.lookahead_ms
+    );
+    let _ = writeln!(
+        t,
+        "| input | mono {} Hz; MFSC: {} bands, {} ms Hamming window, {}-point FFT, {} audio frames per video frame at {} fps |",
+        cfg.sample_rate,
+        d.bands,
+        b.mfsc.window_ms,
+        m.geometry().fft_len,
+        d.ratio,
+        cfg.fps
+    );
+    let _ = writeln!(
+        t,
+        "| windows | audio {} MFSC frames, phones {} video frames, output {} video frames |",
+        d.audio_rows, d.phone_frames, d.output_frames
+    );
+    let _ = writeln!(
+        t,
+        "| output | {} PCA parameters → 36 landmarks in a {} px frame |",
+        d.components, b.shape.frame_px
+    );
+    let _ = writeln!(
+        t,
+        "| phones | {} |\n",
+        if m.arch().uses_phones() {
+            "read (41 symbols: ARPAbet, `sil`, `sp`)"
+        } else {
+            "not read: audio only"
+        }
+    );
+    let _ = writeln!(t, "Provenance stored in the file: {}\n", b.provenance);
+
+    let _ = writeln!(t, "## Training");
+    let _ = writeln!(
+        t,
+        "- Corpus: {}; speakers train {}, validation {}, test {}.",
+        text(s.pipeline, &["corpus"]),
+        speakers("train"),
+        speakers("val"),
+        speakers("test")
+    );
+    let _ = writeln!(
+        t,
+        "- burn, CPU (`{}`), Adam {}, batch {}, at most {} epochs (patience {}), {} frames per epoch, seed {}; best epoch {} (validation MSE {} px² in PCA space).",
+        text(o, &["device"]),
+        fmt(num(o, &["learning_rate"]), 4),
+        fmt(num(o, &["batch"]), 0),
+        fmt(num(o, &["epochs"]), 0),
+        fmt(num(o, &["patience"]), 0),
+        o.get("samples_per_epoch")
+            .and_then(Value::as_u64)
+            .map_or("all".into(), |n| n.to_string()),
+        fmt(num(o, &["seed"]), 0),
+        fmt(num(s.run, &["best_epoch"]), 0),
+        fmt(num(s.run, &["best_val_mse"]), 4),
+    );
+    let _ = writeln!(
+        t,
+        "- Converted with `speechface convert` (int8, calibrated on 4000 training frames).\n"
+    );
+
+    let _ = writeln!(
+        t,
+        "## Figures (test speaker, {} frames)",
+        fmt(f(&["frames"]), 0)
+    );
+    let _ = writeln!(
+        t,
+        "| | float model (burn) | this file (runtime int8) |\n|---|---|---|"
+    );
+    let _ = writeln!(t, "| PCA-space MSE (px²) | {} | |", fmt(f(&["pca_mse"]), 3));
+    let _ = writeln!(
+        t,
+        "| shape-space MSE per landmark (px², 150 px frame) | {} | {} |",
+        fmt(f(&["shape_mse"]), 4),
+        fmt(num(&pi, &["shape_mse"]), 4)
+    );
+    let _ = writeln!(
+        t,
+        "| worst lip landmark error, mean over frames (px) | {} | |",
+        fmt(f(&["lip_max_error"]), 3)
+    );
+    let _ = writeln!(
+        t,
+        "| inner-lip gap during bilabials (px; truth {}, open vowels {}) | {} | |\n",
+        fmt(f(&["bilabial", "true_gap"]), 2),
+        fmt(f(&["bilabial", "open_vowel_true_gap"]), 2),
+        fmt(f(&["bilabial", "predicted_gap"]), 2)
+    );
+    let _ = writeln!(
+        t,
+        "Parity (`speechface parity`, {}) against the float model on the same frames:",
+        if passed {
+            "all bounds met"
+        } else {
+            "**a bound failed**"
+        }
+    );
+    let _ = writeln!(
+        t,
+        "| path | PCA max abs error | landmark max px | landmark mean px |\n|---|---|---|---|"
+    );
+    for (name, r) in [("runtime f32", &pf), ("runtime int8", &pi)] {
+        let _ = writeln!(
+            t,
+            "| {name} | {:.3e} | {:.4} | {:.5} |",
+            num(r, &["pca_max_abs"]).unwrap_or(f64::NAN),
+            num(r, &["landmark_max_px"]).unwrap_or(f64::NAN),
+            num(r, &["landmark_mean_px"]).unwrap_or(f64::NAN)
+        );
+    }
+    let _ = writeln!(t);
+    let _ = writeln!(t, "## Use");
+    let phones = if m.arch().uses_phones() {
+        " --phones CLIP.TextGrid"
+    } else {
+        ""
+    };
+    let _ = writeln!(
+        t,
+        "```sh\nspeechface animate models/{} CLIP.wav{phones} --out OUT\n```",
+        s.file_name
+    );
+    Ok(t)
+}

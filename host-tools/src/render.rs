@@ -1,0 +1,342 @@
+//! Drawing an animation: the lower face as outlines, one picture per video frame, written as an
+//! animated GIF (always) and an MP4 with the audio (where `ffmpeg` is installed).
+//!
+//! Frames are drawn with `plotters` into an RGB buffer. The GIF uses one fixed palette, the
+//! 4 × 4 × 4 RGB cube, so encoding needs no colour search and the drawing colours are exact;
+//! frame delays are whole centiseconds, accumulated so the animation keeps the audio's clock
+//! (frame rates above 50 fps are halved, or more, since players slow down delays under 2 cs).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+use plotters::prelude::*;
+use speechface::landmarks::{INNER_LIPS, JAW, NOSE, OUTER_LIPS};
+
+use crate::Error;
+
+/// What one drawn frame shows.
+#[derive(Debug, Clone)]
+pub struct Picture<'a> {
+    /// Landmarks in the output frame.
+    pub landmarks: &'a [[f32; 2]],
+    /// Caption: time, phone, viseme.
+    pub caption: String,
+}
+
+/// Picture geometry: the output frame (`frame` px) scaled to `width` px, with a caption bar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Canvas {
+    /// Size of the landmarks' frame (px).
+    pub frame: (f32, f32),
+    /// Picture width (even).
+    pub width: u32,
+    /// Picture height (even), the caption bar included.
+    pub height: u32,
+}
+
+const CAPTION_PX: u32 = 36;
+const BACKGROUND: RGBColor = RGBColor(255, 255, 255);
+const FACE: RGBColor = RGBColor(85, 85, 85);
+const LIPS: RGBColor = RGBColor(170, 0, 0);
+const INNER: RGBColor = RGBColor(255, 0, 85);
+const TEXT: RGBColor = RGBColor(0, 0, 0);
+
+impl Canvas {
+    /// A canvas `width` px wide for landmarks in a `frame` (px).
+    pub fn new(frame: (f32, f32), width: u32) -> Canvas {
+        let even = |v: u32| (v + 1) & !1;
+        let width = even(width.max(64));
+        let h = (width as f32 * frame.1 / frame.0.max(1.0)).round() as u32;
+        Canvas {
+            frame,
+            width,
+            height: even(h.max(32)) + CAPTION_PX,
+        }
+    }
+
+    /// Bytes of one RGB picture.
+    pub fn rgb_len(&self) -> usize {
+        self.width as usize * self.height as usize * 3
+    }
+
+    /// Draws `p` into `rgb` (`rgb_len` bytes).
+    pub fn draw(&self, p: &Picture<'_>, rgb: &mut [u8]) -> Result<(), String> {
+        crate::plot::fonts();
+        let root = BitMapBackend::with_buffer(rgb, (self.width, self.height)).into_drawing_area();
+        root.fill(&BACKGROUND).map_err(|e| e.to_string())?;
+        let s = self.width as f32 / self.frame.0.max(1.0);
+        let pt = |i: usize| {
+            let q = p.landmarks.get(i).copied().unwrap_or([0.0; 2]);
+            let c = |v: f32| if v.is_finite() { v } else { 0.0 };
+            ((c(q[0]) * s).round() as i32, (c(q[1]) * s).round() as i32)
+        };
+        let line = |r: std::ops::Range<usize>, closed: bool| {
+            let mut v: Vec<_> = r.clone().map(pt).collect();
+            if closed {
+                v.push(pt(r.start));
+            }
+            v
+        };
+        let stroke = (self.width / 160).max(1);
+        for (points, color) in [
+            (line(JAW, false), FACE),
+            (line(NOSE, false), FACE),
+            (line(OUTER_LIPS, true), LIPS),
+            (line(INNER_LIPS, true), INNER),
+        ] {
+            root.draw(&PathElement::new(points, color.stroke_width(stroke)))
+                .map_err(|e| e.to_string())?;
+        }
+        let y = (self.height - CAPTION_PX) as i32;
+        root.draw(&Rectangle::new(
+            [(0, y), (self.width as i32, self.height as i32)],
+            RGBColor(255, 255, 170).filled(),
+        ))
+        .map_err(|e| e.to_string())?;
+        root.draw(&Text::new(
+            p.caption.clone(),
+            (8, y + 8),
+            ("sans-serif", 18).into_font().color(&TEXT),
+        ))
+        .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())
+    }
+}
+
+/// Index of the nearest colour of the 4 × 4 × 4 cube palette.
+fn cube_index(r: u8, g: u8, b: u8) -> u8 {
+    let q = |v: u8| ((u16::from(v) * 3 + 127) / 255) as u8;
+    q(r) * 16 + q(g) * 4 + q(b)
+}
+
+fn cube_palette() -> Vec<u8> {
+    let mut p = Vec::with_capacity(64 * 3);
+    for i in 0..64u8 {
+        for c in [i / 16, (i / 4) % 4, i % 4] {
+            p.push(c * 85);
+        }
+    }
+    p
+}
+
+/// Every `step`-th frame goes into the GIF, so that delays stay at 2 cs or more.
+pub fn gif_step(fps: f64) -> usize {
+    (fps / 50.0).ceil().max(1.0) as usize
+}
+
+/// Frames in a GIF of `frames` video frames at `fps`.
+pub fn gif_frames(frames: usize, fps: f64) -> usize {
+    frames.div_ceil(gif_step(fps))
+}
+
+/// What to encode: `frames` pictures of `canvas` at `fps`.
+#[derive(Debug, Clone, Copy)]
+pub struct Video<'a> {
+    /// Picture geometry.
+    pub canvas: &'a Canvas,
+    /// Video frames.
+    pub frames: usize,
+    /// Frame rate.
+    pub fps: f64,
+}
+
+/// Writes an animated GIF: `draw(i, rgb)` draws video frame `i`; `tick()` after each.
+pub fn write_gif(
+    path: &Path,
+    video: Video<'_>,
+    mut draw: impl FnMut(usize, &mut [u8]) -> Result<(), String>,
+    mut tick: impl FnMut(),
+) -> Result<(), Error> {
+    let Video {
+        canvas,
+        frames,
+        fps,
+    } = video;
+    let fail = |message: String| Error::Output {
+        path: path.to_owned(),
+        message,
+    };
+    let file = std::fs::File::create(path).map_err(|source| Error::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let (w, h) = (
+        u16::try_from(canvas.width).map_err(|_| fail("picture too wide for a GIF".into()))?,
+        u16::try_from(canvas.height).map_err(|_| fail("picture too tall for a GIF".into()))?,
+    );
+    let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w, h, &cube_palette())
+        .map_err(|e| fail(e.to_string()))?;
+    enc.set_repeat(gif::Repeat::Infinite)
+        .map_err(|e| fail(e.to_string()))?;
+    let step = gif_step(fps);
+    let mut rgb = vec![0u8; canvas.rgb_len()];
+    let mut indices = vec![0u8; canvas.width as usize * canvas.height as usize];
+    let cs = |i: usize| (i as f64 * 100.0 / fps).round() as u64;
+    for i in (0..frames).step_by(step) {
+        draw(i, &mut rgb).map_err(&fail)?;
+        for (ix, px) in indices.iter_mut().zip(rgb.chunks_exact(3)) {
+            *ix = cube_index(px[0], px[1], px[2]);
+        }
+        let next = (i + step).min(frames);
+        let frame = gif::Frame {
+            width: w,
+            height: h,
+            delay: (cs(next) - cs(i)).clamp(1, u64::from(u16::MAX)) as u16,
+            buffer: std::borrow::Cow::Borrowed(&indices),
+            ..gif::Frame::default()
+        };
+        enc.write_frame(&frame).map_err(|e| fail(e.to_string()))?;
+        tick();
+    }
+    Ok(())
+}
+
+/// The `ffmpeg` to use: `explicit`, or the first `ffmpeg` on `PATH`.
+pub fn find_ffmpeg(explicit: Option<&Path>) -> Option<PathBuf> {
+    if let Some(p) = explicit {
+        return Some(p.to_owned());
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("ffmpeg"))
+        .find(|p| p.is_file())
+}
+
+/// Writes an MP4 with the audio through `ffmpeg`: raw RGB pictures on its standard input.
+pub fn write_mp4(
+    ffmpeg: &Path,
+    path: &Path,
+    audio: &Path,
+    video: Video<'_>,
+    mut draw: impl FnMut(usize, &mut [u8]) -> Result<(), String>,
+    mut tick: impl FnMut(),
+) -> Result<(), Error> {
+    let Video {
+        canvas,
+        frames,
+        fps,
+    } = video;
+    let fail = |message: String| Error::Output {
+        path: path.to_owned(),
+        message,
+    };
+    let mut child = Command::new(ffmpeg)
+        .args(["-hide_banner", "-loglevel", "error", "-y"])
+        .args(["-f", "rawvideo", "-pix_fmt", "rgb24"])
+        .arg("-video_size")
+        .arg(format!("{}x{}", canvas.width, canvas.height))
+        .arg("-framerate")
+        .arg(format!("{fps}"))
+        .args(["-i", "-", "-i"])
+        .arg(audio)
+        .args([
+            "-map",
+            "0:v",
+            "-map",
+            "1:a",
+            "-pix_fmt",
+            "yuv420p",
+            "-shortest",
+        ])
+        .arg(path)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .map_err(|e| fail(format!("cannot run {}: {e}", ffmpeg.display())))?;
+    let mut rgb = vec![0u8; canvas.rgb_len()];
+    let mut written = Ok(());
+    if let Some(mut stdin) = child.stdin.take() {
+        for i in 0..frames {
+            draw(i, &mut rgb).map_err(&fail)?;
+            if let Err(e) = stdin.write_all(&rgb) {
+                written = Err(e);
+                break;
+            }
+            tick();
+        }
+    }
+    let out = child
+        .wait_with_output()
+        .map_err(|e| fail(format!("{}: {e}", ffmpeg.display())))?;
+    if !out.status.success() || written.is_err() {
+        let why = String::from_utf8_lossy(&out.stderr);
+        return Err(fail(format!(
+            "{} failed ({}): {}",
+            ffmpeg.display(),
+            out.status,
+            why.trim()
+        )));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_palette_holds_the_drawing_colours_exactly() {
+        let p = cube_palette();
+        for c in [BACKGROUND, FACE, LIPS, INNER, TEXT] {
+            let i = usize::from(cube_index(c.0, c.1, c.2));
+            assert_eq!(&p[3 * i..3 * i + 3], &[c.0, c.1, c.2]);
+        }
+        // Blends go to the nearest level.
+        assert_eq!(cube_index(40, 45, 130), cube_index(0, 85, 170));
+    }
+
+    #[test]
+    fn gif_delays_keep_the_clock() {
+        assert_eq!(gif_step(25.0), 1);
+        assert_eq!(gif_step(50.0), 1);
+        assert_eq!(gif_step(60.0), 2);
+        assert_eq!(gif_frames(75, 25.0), 75);
+        assert_eq!(gif_frames(75, 60.0), 38);
+    }
+
+    #[test]
+    fn a_drawn_frame_shows_the_outlines() {
+        let canvas = Canvas::new((150.0, 150.0), 300);
+        assert_eq!((canvas.width, canvas.height), (300, 336));
+        // Jaw arc, nose line, outer and inner lip ellipses.
+        let ring = |n: usize, rx: f32, ry: f32, cy: f32| {
+            (0..n).map(move |i| {
+                let a = i as f32 / n as f32 * std::f32::consts::TAU;
+                [75.0 + rx * a.cos(), cy + ry * a.sin()]
+            })
+        };
+        let pts: Vec<[f32; 2]> = (0..11)
+            .map(|i| {
+                let a = i as f32 / 10.0 * std::f32::consts::PI;
+                [75.0 - 60.0 * a.cos(), 60.0 + 60.0 * a.sin()]
+            })
+            .chain((0..5).map(|i| [65.0 + 5.0 * i as f32, 40.0]))
+            .chain(ring(12, 30.0, 15.0, 80.0))
+            .chain(ring(8, 20.0, 6.0, 80.0))
+            .collect();
+        let mut rgb = vec![0u8; canvas.rgb_len()];
+        canvas
+            .draw(
+                &Picture {
+                    landmarks: &pts,
+                    caption: "0.50 s  aa".into(),
+                },
+                &mut rgb,
+            )
+            .unwrap();
+        // As the GIF shows them: pixels by palette entry.
+        let count = |c: RGBColor| {
+            rgb.chunks_exact(3)
+                .filter(|p| cube_index(p[0], p[1], p[2]) == cube_index(c.0, c.1, c.2))
+                .count()
+        };
+        let counts = (count(LIPS), count(INNER), count(FACE));
+        assert!(
+            counts.0 > 50 && counts.1 > 50 && counts.2 > 50,
+            "{counts:?}"
+        );
+        assert!(count(BACKGROUND) > rgb.len() / 3 / 2);
+    }
+}
