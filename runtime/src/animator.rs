@@ -116,6 +116,72 @@ pub struct Animator<'m, 'w, const N: usize> {
     core: Core<'m, 'w>,
 }
 
+impl<'m, 'w> Core<'m, 'w> {
+    /// The animator's state apart from the front-end, its buffers carved out of `workspace`.
+    fn build(model: &'m Model<'m>, workspace: &'w mut [u32]) -> Result<Self, Error> {
+        let layout = Layout::of(model);
+        let need = layout.words();
+        if workspace.len() < need {
+            return Err(Error::BufferTooSmall {
+                needed: need as u32,
+                actual: workspace.len() as u32,
+            });
+        }
+        let mut ws = workspace;
+        let int8 = model.precision() == Precision::Int8;
+        let audio = take(&mut ws, layout.audio_words);
+        let window = take(&mut ws, layout.window_words);
+        let (audio_i8, audio_f32): (&mut [i8], &mut [f32]) = if int8 {
+            (bytemuck::cast_slice_mut(audio), &mut [])
+        } else {
+            (&mut [], bytemuck::cast_slice_mut(audio))
+        };
+        let (window_i8, window_f32): (&mut [i8], &mut [f32]) = if int8 {
+            (bytemuck::cast_slice_mut(window), &mut [])
+        } else {
+            (&mut [], bytemuck::cast_slice_mut(window))
+        };
+        let phones: &mut [u8] = bytemuck::cast_slice_mut(take(&mut ws, layout.phone_words));
+        let preds: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pred_words));
+        let pca: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pca_words));
+        let scratch = take(&mut ws, layout.scratch_words);
+        let d = model.dims();
+        let (ha, hp, ho) = halves(model);
+        let g = model.geometry();
+        Ok(Core {
+            model,
+            viewport: Viewport::IDENTITY,
+            fps: f64::from(model.mfsc_config().fps),
+            bands: d.bands,
+            ratio: d.ratio as u64,
+            hop: g.hop as u64,
+            ha,
+            hp,
+            ho,
+            lin: lookahead(model),
+            audio_cap: layout.audio_cap as u64,
+            phone_cap: layout.phone_cap as u64,
+            audio_i8,
+            audio_f32,
+            window_i8,
+            window_f32,
+            phones: &mut phones[..layout.phone_cap],
+            preds,
+            pca,
+            scratch,
+            landmarks: [[0.0; 2]; LANDMARK_COUNT],
+            samples: 0,
+            audio_rows: 0,
+            next_centre: 0,
+            next_emit: 0,
+            assigned: 0,
+            current: Phone::SIL.index() as u8,
+            queue: heapless::Deque::new(),
+            last_start: 0.0,
+        })
+    }
+}
+
 struct Core<'m, 'w> {
     model: &'m Model<'m>,
     viewport: Viewport,
@@ -284,70 +350,34 @@ impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
     /// An animator for `model`, working in `workspace` (at least
     /// [`requirements`](Self::requirements)`.workspace_words` words).
     pub fn new(model: &'m Model<'m>, workspace: &'w mut [u32]) -> Result<Self, Error> {
-        let layout = Layout::of(model);
-        let need = layout.words();
-        if workspace.len() < need {
-            return Err(Error::BufferTooSmall {
-                needed: need as u32,
-                actual: workspace.len() as u32,
-            });
-        }
-        let mfsc = Mfsc::<N>::new(&model.mfsc_config())?;
-        let mut ws = workspace;
-        let int8 = model.precision() == Precision::Int8;
-        let audio = take(&mut ws, layout.audio_words);
-        let window = take(&mut ws, layout.window_words);
-        let (audio_i8, audio_f32): (&mut [i8], &mut [f32]) = if int8 {
-            (bytemuck::cast_slice_mut(audio), &mut [])
-        } else {
-            (&mut [], bytemuck::cast_slice_mut(audio))
+        let config = model.mfsc_config();
+        let geometry = Mfsc::<N>::checked(&config)?;
+        let core = Core::build(model, workspace)?;
+        let mut animator = Animator {
+            mfsc: Mfsc::blank(),
+            core,
         };
-        let (window_i8, window_f32): (&mut [i8], &mut [f32]) = if int8 {
-            (bytemuck::cast_slice_mut(window), &mut [])
-        } else {
-            (&mut [], bytemuck::cast_slice_mut(window))
-        };
-        let phones: &mut [u8] = bytemuck::cast_slice_mut(take(&mut ws, layout.phone_words));
-        let preds: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pred_words));
-        let pca: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pca_words));
-        let scratch = take(&mut ws, layout.scratch_words);
-        let d = model.dims();
-        let (ha, hp, ho) = halves(model);
-        let g = model.geometry();
-        Ok(Animator {
-            mfsc,
-            core: Core {
-                model,
-                viewport: Viewport::IDENTITY,
-                fps: f64::from(model.mfsc_config().fps),
-                bands: d.bands,
-                ratio: d.ratio as u64,
-                hop: g.hop as u64,
-                ha,
-                hp,
-                ho,
-                lin: lookahead(model),
-                audio_cap: layout.audio_cap as u64,
-                phone_cap: layout.phone_cap as u64,
-                audio_i8,
-                audio_f32,
-                window_i8,
-                window_f32,
-                phones: &mut phones[..layout.phone_cap],
-                preds,
-                pca,
-                scratch,
-                landmarks: [[0.0; 2]; LANDMARK_COUNT],
-                samples: 0,
-                audio_rows: 0,
-                next_centre: 0,
-                next_emit: 0,
-                assigned: 0,
-                current: Phone::SIL.index() as u8,
-                queue: heapless::Deque::new(),
-                last_start: 0.0,
-            },
-        })
+        animator.mfsc.fill(&config, geometry);
+        Ok(animator)
+    }
+
+    /// [`new`](Self::new), built in place in `slot` (a `static` or a local `None`): the
+    /// animator is never moved, so the stack holds no temporary copy of its ~10 KB. For small
+    /// stacks (the firmware example uses it).
+    pub fn new_in<'s>(
+        slot: &'s mut Option<Self>,
+        model: &'m Model<'m>,
+        workspace: &'w mut [u32],
+    ) -> Result<&'s mut Self, Error> {
+        let config = model.mfsc_config();
+        let geometry = Mfsc::<N>::checked(&config)?;
+        let core = Core::build(model, workspace)?;
+        let animator = slot.insert(Animator {
+            mfsc: Mfsc::blank(),
+            core,
+        });
+        animator.mfsc.fill(&config, geometry);
+        Ok(animator)
     }
 
     /// The model.
@@ -781,6 +811,15 @@ mod tests {
         let req = Animator::<512>::requirements(m);
         let mut ws = vec![0u32; req.workspace_words];
         let mut a = Animator::<512>::new(m, &mut ws).unwrap();
+        drive(&mut a, audio, ev, chunk)
+    }
+
+    fn drive(
+        a: &mut Animator<'_, '_, 512>,
+        audio: &[i16],
+        ev: &[(Phone, f64)],
+        chunk: usize,
+    ) -> Vec<Emitted> {
         let mut out = Vec::new();
         let mut pending = ev.iter().peekable();
         let rate = 16_000.0;
@@ -805,6 +844,31 @@ mod tests {
         }
         a.finish(|f| out.push((f.index, f.pca.to_vec(), f.phone, *f.landmarks)));
         out
+    }
+
+    #[test]
+    fn built_in_place_it_computes_the_same() {
+        let audio = clip(9_000, 3);
+        let ev = events();
+        let t = TestModel::new(Arch::Multimodal, true, 5);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        let want = stream(&m, &audio, &ev, 160);
+        let req = Animator::<512>::requirements(&m);
+        let mut ws = vec![0u32; req.workspace_words];
+        let mut slot = None;
+        let a = Animator::<512>::new_in(&mut slot, &m, &mut ws).unwrap();
+        assert_eq!(drive(a, &audio, &ev, 160), want);
+        // A failed build leaves the slot empty.
+        let mut small = vec![0u32; req.workspace_words - 1];
+        let mut slot = None;
+        let e = Animator::<512>::new_in(&mut slot, &m, &mut small).map(|_| ());
+        assert!(matches!(e, Err(Error::BufferTooSmall { .. })));
+        assert!(slot.is_none());
+        let mut slot = None;
+        let e = Animator::<1024>::new_in(&mut slot, &m, &mut ws).map(|_| ());
+        assert!(matches!(e, Err(Error::FftLenMismatch { .. })));
+        assert!(slot.is_none());
     }
 
     #[test]

@@ -151,16 +151,38 @@ pub fn measures(landmarks: &[[f32; 2]; LANDMARK_COUNT]) -> [f32; 3] {
     [jaw, width, corners]
 }
 
-/// Servo pulse for a duty fraction: `min_us + fraction · (max_us − min_us)` within a period of
-/// `period_us`, as a duty value out of `max_duty` (what `embedded_hal::pwm::SetDutyCycle`
-/// takes), rounded down. Integer arithmetic throughout.
-pub fn servo_duty(fraction: u16, min_us: u32, max_us: u32, period_us: u32, max_duty: u16) -> u16 {
-    let f = u64::from(fraction.min(DUTY_ONE));
-    let span = u64::from(max_us.saturating_sub(min_us));
-    let pulse = u64::from(min_us) + span * f / u64::from(DUTY_ONE);
-    let period = u64::from(period_us.max(1));
-    let duty = pulse.min(period) * u64::from(max_duty) / period;
-    duty.min(u64::from(max_duty)) as u16
+/// A hobby servo's pulse range: the pulse grows from `min_us` (fraction 0) to `max_us`
+/// ([`DUTY_ONE`]) in a PWM period of `period_us`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Servo {
+    /// Pulse at fraction 0, µs.
+    pub min_us: u32,
+    /// Pulse at [`DUTY_ONE`], µs.
+    pub max_us: u32,
+    /// PWM period, µs.
+    pub period_us: u32,
+}
+
+impl Servo {
+    /// 1–2 ms pulses every 20 ms (50 Hz).
+    pub const STANDARD: Servo = Servo {
+        min_us: 1000,
+        max_us: 2000,
+        period_us: 20_000,
+    };
+
+    /// The duty value (out of `max_duty`, what `embedded_hal::pwm::SetDutyCycle::set_duty_cycle`
+    /// takes) for `fraction`: pulse `min_us + fraction · (max_us − min_us) / DUTY_ONE`, then
+    /// `pulse · max_duty / period_us`, both rounded down; integer arithmetic throughout.
+    pub fn duty(&self, fraction: u16, max_duty: u16) -> u16 {
+        let f = u64::from(fraction.min(DUTY_ONE));
+        let span = u64::from(self.max_us.saturating_sub(self.min_us));
+        let pulse = u64::from(self.min_us) + span * f / u64::from(DUTY_ONE);
+        let period = u64::from(self.period_us.max(1));
+        let duty = pulse.min(period) * u64::from(max_duty) / period;
+        duty.min(u64::from(max_duty)) as u16
+    }
 }
 
 /// The actuator state of one face.
@@ -266,11 +288,17 @@ mod tests {
     #[test]
     fn servo_duty_spans_the_pulse_range() {
         // 1–2 ms pulses in a 20 ms period, on a PWM with 20 000 counts per period.
-        assert_eq!(servo_duty(0, 1000, 2000, 20_000, 20_000), 1000);
-        assert_eq!(servo_duty(DUTY_ONE, 1000, 2000, 20_000, 20_000), 2000);
-        assert_eq!(servo_duty(DUTY_ONE / 2, 1000, 2000, 20_000, 20_000), 1500);
-        assert_eq!(servo_duty(u16::MAX, 1000, 2000, 20_000, 20_000), 2000);
-        assert_eq!(servo_duty(DUTY_ONE, 1000, 50_000, 20_000, 255), 255);
-        assert_eq!(servo_duty(DUTY_ONE, 1000, 2000, 0, 255), 255);
+        let s = Servo::STANDARD;
+        assert_eq!(s.duty(0, 20_000), 1000);
+        assert_eq!(s.duty(DUTY_ONE, 20_000), 2000);
+        assert_eq!(s.duty(DUTY_ONE / 2, 20_000), 1500);
+        assert_eq!(s.duty(u16::MAX, 20_000), 2000);
+        let wide = Servo {
+            max_us: 50_000,
+            ..s
+        };
+        assert_eq!(wide.duty(DUTY_ONE, 255), 255);
+        let zero = Servo { period_us: 0, ..s };
+        assert_eq!(zero.duty(DUTY_ONE, 255), 255);
     }
 }

@@ -2,6 +2,7 @@
 //! implementation of the MFSC definition (test-only code, written from the definition and sharing
 //! nothing with the runtime but the configuration struct).
 
+pub mod firmware;
 pub mod fixtures;
 pub mod reference;
 
@@ -29,21 +30,27 @@ pub fn fnv1a64(values: impl IntoIterator<Item = f32>) -> u64 {
 /// Compares `got` with the golden file `tests/data/{golden}`, or writes it there when
 /// `SPEECHFACE_BLESS` is set; `what` names the output in the failure message.
 pub fn check_golden(golden: &str, got: &str, what: &str) {
-    let path = data(golden);
+    check_file(&data(golden), got, what);
+}
+
+/// [`check_golden`] for a file anywhere in the repository.
+pub fn check_file(path: &std::path::Path, got: &str, what: &str) {
     if std::env::var_os("SPEECHFACE_BLESS").is_some() {
-        std::fs::write(&path, got).unwrap();
+        std::fs::write(path, got).unwrap();
         eprintln!("wrote {}", path.display());
         return;
     }
-    let want = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+    let want = std::fs::read_to_string(path).unwrap_or_else(|e| {
         panic!(
             "{}: {e} (create it with SPEECHFACE_BLESS=1)",
             path.display()
         )
     });
     assert_eq!(
-        got, want,
-        "{golden}: {what} changed; if deliberate, re-bless (see file header)"
+        got,
+        want,
+        "{}: {what} changed; if deliberate, re-bless (see file header)",
+        path.display()
     );
 }
 

@@ -78,6 +78,27 @@ impl<const N: usize> Mfsc<N> {
     /// Checks `config` and builds the extractor. Fails with [`Error::FftLenMismatch`] when the
     /// configuration needs an FFT length other than `N`.
     pub fn new(config: &MfscConfig) -> Result<Self, Error> {
+        let geometry = Self::checked(config)?;
+        let mut mfsc = Self::blank();
+        mfsc.fill(config, geometry);
+        Ok(mfsc)
+    }
+
+    /// [`new`](Self::new), built in place in `slot` (a `static` or a local `None`): the
+    /// extractor is never moved, so the stack holds no temporary copy of its ~9 KB. For small
+    /// stacks.
+    pub fn new_in<'s>(
+        slot: &'s mut Option<Self>,
+        config: &MfscConfig,
+    ) -> Result<&'s mut Self, Error> {
+        let geometry = Self::checked(config)?;
+        let mfsc = slot.insert(Self::blank());
+        mfsc.fill(config, geometry);
+        Ok(mfsc)
+    }
+
+    /// The geometry of `config`, if it needs this `N`.
+    pub(crate) fn checked(config: &MfscConfig) -> Result<Geometry, Error> {
         let geometry = config.geometry()?;
         if geometry.fft_len != N {
             return Err(Error::FftLenMismatch {
@@ -85,29 +106,23 @@ impl<const N: usize> Mfsc<N> {
                 compiled: N as u32,
             });
         }
-        let mut window = [0.0; N];
-        let w = geometry.window;
-        let denom = (w - 1) as f64;
-        for (n, v) in window.iter_mut().take(w).enumerate() {
-            let phase = 2.0 * core::f64::consts::PI * n as f64 / denom;
-            *v = (0.54 - 0.46 * libm::cos(phase)) as f32;
-        }
-        let mut segment = [NO_SEGMENT; N];
-        let mut rise = [0.0; N];
-        filterbank::tabulate(
-            &mut segment,
-            &mut rise,
-            N,
-            config.sample_rate,
-            geometry.bands,
-            f64::from(config.f_lo),
-            f64::from(config.f_hi_hz()),
-        );
-        let mut mfsc = Mfsc {
-            geometry,
-            window,
-            segment,
-            rise,
+        Ok(geometry)
+    }
+
+    /// All tables zero: never handed out before [`fill`](Self::fill).
+    pub(crate) const fn blank() -> Self {
+        Mfsc {
+            geometry: Geometry {
+                hop: 1,
+                window: 0,
+                fft_len: N,
+                offset: 0,
+                ratio: 1,
+                bands: 0,
+            },
+            window: [0.0; N],
+            segment: [NO_SEGMENT; N],
+            rise: [0.0; N],
             ring: [0.0; N],
             fft: [0.0; N],
             energies: [0.0; MAX_BANDS],
@@ -116,10 +131,39 @@ impl<const N: usize> Mfsc<N> {
             next: 0,
             next_end: 0,
             last_repaired: None,
-            repairs: Repairs::default(),
-        };
-        mfsc.reset();
-        Ok(mfsc)
+            repairs: Repairs {
+                non_finite: 0,
+                clipped: 0,
+            },
+        }
+    }
+
+    /// Tabulates window and filterbank for `config` (whose checked geometry is `geometry`), in
+    /// place, and starts a new signal.
+    pub(crate) fn fill(&mut self, config: &MfscConfig, geometry: Geometry) {
+        let w = geometry.window;
+        let denom = (w - 1) as f64;
+        self.window = [0.0; N];
+        for (n, v) in self.window.iter_mut().take(w).enumerate() {
+            let phase = 2.0 * core::f64::consts::PI * n as f64 / denom;
+            *v = (0.54 - 0.46 * libm::cos(phase)) as f32;
+        }
+        self.segment = [NO_SEGMENT; N];
+        self.rise = [0.0; N];
+        filterbank::tabulate(
+            &mut self.segment,
+            &mut self.rise,
+            N,
+            config.sample_rate,
+            geometry.bands,
+            f64::from(config.f_lo),
+            f64::from(config.f_hi_hz()),
+        );
+        self.geometry = geometry;
+        self.ring = [0.0; N];
+        self.fft = [0.0; N];
+        self.energies = [0.0; MAX_BANDS];
+        self.reset();
     }
 
     /// The frame geometry (hop, window, FFT length, bands …).

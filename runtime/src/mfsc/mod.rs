@@ -151,6 +151,32 @@ mod tests {
     }
 
     #[test]
+    fn built_in_place_it_computes_the_same_and_can_be_rebuilt() {
+        let x = speechlike(5_000, 16_000.0);
+        let cfg = MfscConfig::grid(16_000);
+        let want = frames_of::<512>(&cfg, &x, 160);
+        let mut slot = None;
+        let mut out = Vec::new();
+        {
+            let m = Mfsc::<512>::new_in(&mut slot, &cfg).unwrap();
+            let mut collect =
+                |f: Frame<'_>| out.push((f.index, f.bands.iter().map(|v| v.to_bits()).collect()));
+            for c in x.chunks(160) {
+                m.push_f32(c, &mut collect);
+            }
+            m.finish(&mut collect);
+        }
+        assert_eq!(out, want);
+        // Another configuration in the same slot; a wrong one leaves it as it was.
+        let other = MfscConfig::savee(16_000);
+        let m = Mfsc::<512>::new_in(&mut slot, &other).unwrap();
+        assert_eq!(m.geometry().hop, 133);
+        let e = Mfsc::<512>::new_in(&mut slot, &MfscConfig::grid(44_100)).map(|_| ());
+        assert!(matches!(e, Err(Error::FftLenMismatch { .. })));
+        assert_eq!(slot.as_ref().map(|m| m.geometry().hop), Some(133));
+    }
+
+    #[test]
     fn geometry_of_the_papers_settings() {
         let g = MfscConfig::grid(16_000).geometry().unwrap();
         assert_eq!(

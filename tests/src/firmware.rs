@@ -1,0 +1,140 @@
+//! The host's side of the firmware example (`firmware-example/`): the phone events it streams
+//! (`firmware-example/src/events.rs`, generated) and the log it must print
+//! (`firmware-example/expected/qemu.txt`), both computed here with the same runtime code on the
+//! same model and clip.
+//!
+//! Regenerate both after a deliberate change (new model, new log format):
+//! `SPEECHFACE_BLESS=1 cargo test -p speechface-tests --test firmware_snapshot`; CI also writes
+//! the expected log afresh (`cargo run -p speechface-tests --example firmware_expected -- FILE`)
+//! and compares the QEMU run with both.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use speechface::animator::Viewport;
+use speechface::mfsc::{MfscConfig, Samples};
+use speechface::model::{Model, Precision};
+use speechface::phones::Phone;
+use speechface::rig::{Rig, RigConfig, Servo};
+
+use crate::{fnv1a64, runtime_mfsc};
+
+/// Samples per push, as the firmware's audio source delivers them (10 ms at 16 kHz).
+pub const CHUNK: usize = 160;
+/// Counts per PWM period of the firmware's (emulated) servo outputs.
+pub const PWM_MAX_DUTY: u16 = 20_000;
+
+/// The repository root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// The shipped model the firmware includes.
+pub fn model_bytes() -> Vec<u8> {
+    std::fs::read(root().join("models/tiny-multimodal.sfm")).unwrap()
+}
+
+/// The clip's samples (16-bit).
+pub fn clip() -> Vec<i16> {
+    let audio = speechface_host::wav::read(&crate::data("arctic_a0009.wav")).unwrap();
+    match audio.pcm {
+        speechface_host::wav::Pcm::I16(s) => s,
+        speechface_host::wav::Pcm::F32(_) => panic!("the clip is 16-bit"),
+    }
+}
+
+/// The clip's phone events (phone, start time in s), as `speechface animate` pushes them.
+pub fn events() -> Vec<(Phone, f64)> {
+    let segs = speechface_host::labels::read_any(&crate::data("arctic_a0009_phone.lab")).unwrap();
+    speechface_host::runtime::events(&segs)
+}
+
+/// `firmware-example/src/events.rs`.
+pub fn events_source() -> String {
+    let mut s = String::new();
+    writeln!(
+        s,
+        "//! Phone events of the bundled clip (CMU ARCTIC a0009): phone index and start time (s).\n\
+         //! Generated from `tests/data/arctic_a0009_phone.lab` by `tests/src/firmware.rs`;\n\
+         //! regenerate with `SPEECHFACE_BLESS=1 cargo test -p speechface-tests --test \
+         firmware_snapshot`.\n\n\
+         /// (phone index in `speechface::phones`, start time in seconds), in time order.\n\
+         pub const EVENTS: &[(u8, f64)] = &["
+    )
+    .unwrap();
+    for (p, t) in events() {
+        writeln!(s, "    ({}, {t:?}), // {}", p.index(), p.name()).unwrap();
+    }
+    writeln!(s, "];").unwrap();
+    s
+}
+
+/// The log the firmware prints (decoded defmt messages, one per line), less the `measure:`
+/// lines, which depend on the machine.
+pub fn expected_log() -> String {
+    let bytes = model_bytes();
+    let model = Model::from_bytes(&bytes).unwrap();
+    let samples = clip();
+    let mut s = String::new();
+    writeln!(
+        s,
+        "speechface firmware-example: model \"{}\" ({}, {}), {} bytes",
+        model.name(),
+        model.arch().name(),
+        match model.precision() {
+            Precision::Int8 => "int8",
+            Precision::F32 => "f32",
+        },
+        bytes.len()
+    )
+    .unwrap();
+    let mfsc = runtime_mfsc(&MfscConfig::grid(16_000), Samples::I16(&samples));
+    writeln!(
+        s,
+        "mfsc grid 16 kHz: {} frames, fnv1a64 {}",
+        mfsc.len(),
+        fnv1a64(mfsc.iter().flatten().copied())
+    )
+    .unwrap();
+    let req = speechface_host::runtime::requirements(&model).unwrap();
+    writeln!(
+        s,
+        "animator: workspace {} B, lookahead {} frames ({} samples)",
+        req.workspace_bytes(),
+        req.lookahead_frames,
+        req.lookahead_samples
+    )
+    .unwrap();
+    let audio = speechface_host::wav::read(&crate::data("arctic_a0009.wav")).unwrap();
+    let frames = speechface_host::runtime::animate(
+        &model,
+        &audio,
+        &events(),
+        Viewport::IDENTITY,
+        CHUNK,
+        |_| {},
+    )
+    .unwrap();
+    let mut rig = Rig::new(RigConfig::default());
+    let mut all = Vec::new();
+    for f in &frames {
+        let out = rig.update(&f.landmarks);
+        let duty = |x| Servo::STANDARD.duty(x, PWM_MAX_DUTY);
+        let lm: Vec<f32> = f.landmarks.iter().flatten().copied().collect();
+        writeln!(
+            s,
+            "frame {} pca {} landmarks {} duty {} {} {}",
+            f.index,
+            fnv1a64(f.pca.iter().copied()),
+            fnv1a64(lm.iter().copied()),
+            duty(out.jaw),
+            duty(out.width),
+            duty(out.corners)
+        )
+        .unwrap();
+        all.extend(f.pca.iter().copied());
+        all.extend(lm);
+    }
+    writeln!(s, "done: {} frames, fnv1a64 {}", frames.len(), fnv1a64(all)).unwrap();
+    s
+}

@@ -1,0 +1,40 @@
+//! The firmware example's inputs and expected output, generated on the host from the shipped
+//! model and the bundled clip, match the committed files the firmware builds from and CI
+//! compares its QEMU log with (`firmware-example/src/events.rs`,
+//! `firmware-example/expected/qemu.txt`). Re-bless: `SPEECHFACE_BLESS=1 cargo test -p
+//! speechface-tests --test firmware_snapshot`.
+
+use speechface_tests::firmware::{events_source, expected_log, root};
+use speechface_tests::{check_file, data};
+
+#[test]
+fn the_firmware_streams_the_clip_s_own_phone_events() {
+    check_file(
+        &root().join("firmware-example/src/events.rs"),
+        &events_source(),
+        "the firmware's phone events",
+    );
+}
+
+#[test]
+fn the_expected_firmware_log_is_what_the_host_runtime_computes() {
+    let log = expected_log();
+    check_file(
+        &root().join("firmware-example/expected/qemu.txt"),
+        &log,
+        "the expected firmware log",
+    );
+    // Its MFSC line carries the pinned MFSC bits of the clip.
+    let golden = std::fs::read_to_string(data("mfsc_bits_a0009_grid.txt")).unwrap();
+    let hash = golden
+        .lines()
+        .find_map(|l| l.strip_prefix("fnv1a64 "))
+        .unwrap();
+    let hash = u64::from_str_radix(hash, 16).unwrap();
+    assert!(
+        log.contains(&format!("mfsc grid 16 kHz: 310 frames, fnv1a64 {hash}\n")),
+        "the firmware must print the golden MFSC hash {hash}"
+    );
+    // One line per video frame of the 3.10 s clip.
+    assert_eq!(log.lines().filter(|l| l.starts_with("frame ")).count(), 78);
+}
