@@ -20,7 +20,7 @@ target_dir="${CARGO_TARGET_DIR:-$here/target}"
 elf="$target_dir/thumbv7em-none-eabihf/release/speechface-firmware"
 
 echo "firmware: run in QEMU"
-(cd "$here" && timeout 600 ./qemu-run.sh "$elf") > "$out/qemu-full.txt"
+(cd "$here" && ICOUNT=1 timeout 600 ./qemu-run.sh "$elf") > "$out/qemu-full.txt"
 grep -v '^measure: ' "$out/qemu-full.txt" > "$out/qemu.txt" || true
 
 status=0

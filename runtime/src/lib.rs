@@ -41,6 +41,9 @@
 //!
 //! ## Crate features
 //! - `defmt`: derives `defmt::Format` for the error and configuration types.
+//! - `dsp`: the int8 kernels use the Armv7E-M DSP instructions (`SMLAD`, `SXTB16`; Cortex-M4,
+//!   M7, M33 with DSP) through [`kernels::dsp`], the crate's only `unsafe` code; no effect on
+//!   other architectures.
 //!
 //! ## Guarantees
 //! - Float maths go through `libm` and `core` only, so results do not depend on the platform's
@@ -48,6 +51,7 @@
 //! - All state has a size fixed at compile time (see [`mfsc::Mfsc`]'s const parameter).
 #![cfg_attr(not(test), no_std)]
 #![deny(missing_docs)]
+// Denied everywhere but one place: the DSP instructions of `kernels::dsp`.
 #![deny(unsafe_code)]
 // No panicking shortcuts in the device code (tests may use them).
 #![cfg_attr(

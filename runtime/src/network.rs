@@ -25,6 +25,25 @@ pub fn scratch_words(model: &Model<'_>) -> usize {
     }
 }
 
+/// Multiply-accumulates of one forward pass: every dense and convolution weight times the
+/// positions it is applied at. The text branch's first layer reads a one-hot window, so it adds
+/// one weight column per window frame instead and counts as none.
+pub fn macs(model: &Model<'_>) -> u64 {
+    let n = model.network();
+    let dense = |l: &crate::model::Dense<'_>| u64::from(l.inputs) * u64::from(l.outputs);
+    let text: u64 = n.text.iter().skip(1).map(dense).sum();
+    let speech: u64 = n.speech.iter().map(dense).sum();
+    let conv: u64 = n
+        .conv
+        .iter()
+        .map(|c| {
+            let positions = (u64::from(c.length) + 1).saturating_sub(u64::from(c.kernel));
+            positions * u64::from(c.filters) * u64::from(c.kernel) * u64::from(c.channels)
+        })
+        .sum();
+    text + conv + speech + dense(&n.output)
+}
+
 fn too_small(needed: usize, actual: usize) -> Error {
     Error::BufferTooSmall {
         needed: needed as u32,
@@ -557,6 +576,18 @@ mod tests {
             forward_i8(&m, &phones2, &q, &mut scratch, &mut b).unwrap();
             assert_ne!(a, b, "{arch:?}: other inputs, other outputs");
         }
+    }
+
+    #[test]
+    fn macs_of_the_shipped_tiny_model() {
+        // Text 128→128 (the one-hot 451→128 layer adds); conv 34 positions × 16 filters × 7 × 28
+        // rows, then 12 × 32 × 5 × 16; speech 192→128, 128→128; output 256→60.
+        let bytes = include_bytes!("../../models/tiny-multimodal.sfm");
+        let m = Model::from_bytes(bytes).unwrap();
+        let want =
+            128 * 128 + 34 * 16 * 7 * 28 + 12 * 32 * 5 * 16 + 192 * 128 + 128 * 128 + 256 * 60;
+        assert_eq!(macs(&m), want);
+        assert_eq!(want, 210_048);
     }
 
     #[test]

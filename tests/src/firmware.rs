@@ -88,6 +88,8 @@ pub fn expected_log() -> String {
         bytes.len()
     )
     .unwrap();
+    // The firmware's own check of its DSP kernels against the reference kernels (16 shapes).
+    writeln!(s, "kernels: fast (DSP) = reference on 16 cases").unwrap();
     let mfsc = runtime_mfsc(&MfscConfig::grid(16_000), Samples::I16(&samples));
     writeln!(
         s,

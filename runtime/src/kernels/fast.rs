@@ -1,8 +1,9 @@
 //! The kernels the network runs. Same results as [`super::reference`], bit for bit.
 //!
 //! int8: every output is one contiguous dot product ([`dot_i8`]: 32 independent lanes, which
-//! compilers vectorise into multiply-add instructions), dense rows and convolution windows alike
-//! (the position-major convolution layout makes each window contiguous). Integer sums wrap like
+//! compilers vectorise into multiply-add instructions; on Armv7E-M with the `dsp` feature,
+//! [`super::dsp::rows_i8`], two rows per pass with `SMLAD`), dense rows and convolution windows
+//! alike (the position-major convolution layout makes each window contiguous). Integer sums wrap like
 //! the reference's (they cannot overflow for the layer sizes the loader accepts), so lane order
 //! does not matter. `f32`: four dense rows per pass over the input, each row's terms still added
 //! in order, so the results are the reference's bits.
@@ -35,7 +36,17 @@ pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     if n == 0 || w.len() < n * out.len() {
         return super::reference::dense_i8(x, w, out);
     }
-    for (acc, row) in out.iter_mut().zip(w.chunks_exact(n)) {
+    rows_i8(x, w, out);
+}
+
+/// `out[r] = x · w[r]` for each row: two rows per pass with the DSP instructions on Armv7E-M
+/// (feature `dsp`), one [`dot_i8`] per row elsewhere.
+#[inline(always)]
+fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
+    #[cfg(all(target_arch = "arm", feature = "dsp"))]
+    super::dsp::rows_i8(x, w, out);
+    #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+    for (acc, row) in out.iter_mut().zip(w.chunks_exact(x.len().max(1))) {
         *acc = dot_i8(x, row);
     }
 }
@@ -71,10 +82,7 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
     }
     let filters = out.len() / lo;
     for (p, row) in out.chunks_exact_mut(filters).enumerate() {
-        let window = &x[p * c..p * c + span];
-        for (acc, filter) in row.iter_mut().zip(w.chunks_exact(span)) {
-            *acc = dot_i8(window, filter);
-        }
+        rows_i8(&x[p * c..p * c + span], w, row);
     }
 }
 

@@ -13,6 +13,7 @@
 //! Lengths are checked by the callers (the model loader and [`crate::network`]); a kernel given
 //! inconsistent lengths computes over the overlap and never panics.
 
+pub mod dsp;
 pub mod fast;
 pub mod reference;
 

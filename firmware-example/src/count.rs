@@ -1,0 +1,55 @@
+//! Instruction counting. Under QEMU with `-icount shift=0` (`ICOUNT=1 ./qemu-run.sh`) every
+//! instruction takes exactly 1 ns of virtual time, and SysTick, clocked by the 25 MHz core clock
+//! of the MPS2 board model, ticks once per 40 instructions: a pair of readings counts the
+//! instructions between them to ±40. Counts here are taken over many calls (a whole clip, or
+//! repeated calls), so the error per call is a fraction of an instruction. On real hardware the
+//! same readings count core cycles instead.
+
+use cortex_m::peripheral::SYST;
+use cortex_m::peripheral::syst::SystClkSource;
+
+/// Instructions per SysTick tick under `-icount shift=0` on `mps2-an386`.
+pub const PER_TICK: u64 = 40;
+
+/// A free-running SysTick.
+pub struct Counter {
+    _syst: SYST,
+}
+
+impl Counter {
+    /// Starts SysTick counting down from 2²⁴ − 1 on the core clock, no interrupt.
+    pub fn start(mut syst: SYST) -> Counter {
+        syst.set_clock_source(SystClkSource::Core);
+        syst.set_reload(0x00FF_FFFF);
+        syst.clear_current();
+        syst.disable_interrupt();
+        syst.enable_counter();
+        Counter { _syst: syst }
+    }
+
+    /// A reading.
+    #[inline(always)]
+    pub fn now(&self) -> u32 {
+        SYST::get_current()
+    }
+
+    /// Instructions from reading `start` to reading `end` (less than 2²⁴ ticks apart).
+    pub fn since(&self, start: u32) -> u64 {
+        let end = self.now();
+        u64::from(start.wrapping_sub(end) & 0x00FF_FFFF) * PER_TICK
+    }
+}
+
+/// 4000 `nop`s: a known count, to check [`PER_TICK`] on this machine.
+#[inline(never)]
+pub fn nops_4000() {
+    // SAFETY: `nop` has no effect on memory, registers or flags.
+    unsafe {
+        core::arch::asm!(
+            ".rept 4000",
+            "nop",
+            ".endr",
+            options(nomem, nostack, preserves_flags)
+        );
+    }
+}

@@ -1,0 +1,270 @@
+//! int8 dot products with the Armv7E-M DSP instructions (Cortex-M4, M7, M33 with DSP): `SXTB16`
+//! unpacks two of a word's four bytes into sign-extended halfwords, `SMLAD` multiplies two
+//! halfword pairs and adds both products to an accumulator — two multiply-accumulates per
+//! instruction. [`rows_i8`] computes two output rows per pass, so each input word is unpacked once
+//! for both: per four inputs and two rows, 3 loads, 6 unpacks and 4 `SMLAD`s (1.6 instructions
+//! per multiply-accumulate before loop overhead).
+//!
+//! This is the one module of the crate with `unsafe` code: the three instructions, each a single
+//! `asm!` statement with no memory access, built only for `target_arch = "arm"` with the `dsp`
+//! feature. Elsewhere the same functions are written out in plain Rust ([`sxtb16`], [`smlad`]), so
+//! the kernel's structure is tested on any host against [`super::reference`]; on the device the
+//! firmware example checks the instructions themselves against the reference, and its whole log
+//! against the host's, bit for bit. `SMLAD`'s additions wrap (they only set the Q flag on
+//! overflow), like the reference's `wrapping_add`: the results are identical.
+
+/// `SXTB16 x`: bytes 0 and 2 of `x`, sign-extended to the low and high halfwords.
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+pub fn sxtb16(x: u32) -> u32 {
+    let r: u32;
+    // SAFETY: SXTB16 only reads `x` and writes `r`: no memory, no flags, no stack (Armv7E-M
+    // DSP extension, present on every target this cfg selects).
+    unsafe {
+        core::arch::asm!("sxtb16 {r}, {x}", r = lateout(reg) r, x = in(reg) x,
+            options(pure, nomem, nostack, preserves_flags));
+    }
+    r
+}
+
+/// `SXTB16 x, ROR #8`: bytes 1 and 3 of `x`, sign-extended to the low and high halfwords.
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+pub fn sxtb16_ror8(x: u32) -> u32 {
+    let r: u32;
+    // SAFETY: as for `sxtb16`: registers only.
+    unsafe {
+        core::arch::asm!("sxtb16 {r}, {x}, ror #8", r = lateout(reg) r, x = in(reg) x,
+            options(pure, nomem, nostack, preserves_flags));
+    }
+    r
+}
+
+/// `SMLAD acc, x, y`: `acc + x.lo·y.lo + x.hi·y.hi` on signed halfwords, wrapping.
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+pub fn smlad(x: u32, y: u32, acc: i32) -> i32 {
+    let r: i32;
+    // SAFETY: SMLAD reads three registers and writes one; it may set the sticky Q flag on
+    // overflow, which nothing in this crate reads (so `preserves_flags` is not claimed).
+    unsafe {
+        core::arch::asm!("smlad {r}, {x}, {y}, {a}", r = lateout(reg) r, x = in(reg) x,
+            y = in(reg) y, a = in(reg) acc, options(pure, nomem, nostack));
+    }
+    r
+}
+
+/// `SXTB16 x` in plain Rust (hosts, and Arm builds without the `dsp` feature).
+#[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+#[inline(always)]
+pub fn sxtb16(x: u32) -> u32 {
+    let half = |b: u32| u32::from(b as u8 as i8 as i16 as u16);
+    half(x) | (half(x >> 16) << 16)
+}
+
+/// `SXTB16 x, ROR #8` in plain Rust.
+#[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+#[inline(always)]
+pub fn sxtb16_ror8(x: u32) -> u32 {
+    sxtb16(x.rotate_right(8))
+}
+
+/// `SMLAD` in plain Rust.
+#[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+#[inline(always)]
+pub fn smlad(x: u32, y: u32, acc: i32) -> i32 {
+    let lo = i32::from(x as u16 as i16) * i32::from(y as u16 as i16);
+    let hi = i32::from((x >> 16) as u16 as i16) * i32::from((y >> 16) as u16 as i16);
+    acc.wrapping_add(lo).wrapping_add(hi)
+}
+
+#[inline(always)]
+fn word(b: &[u8]) -> u32 {
+    match b {
+        &[a, b, c, d, ..] => u32::from_le_bytes([a, b, c, d]),
+        _ => 0,
+    }
+}
+
+/// The word loop of [`dot2`] in one `asm!` block: per input word, three post-incremented loads,
+/// six unpacks and four `SMLAD`s, then the loop branch (15 instructions per 8 multiply-accumulates).
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+fn dot2_words(x: &[u8], w0: &[u8], w1: &[u8], s0: &mut i32, s1: &mut i32) {
+    let words = x.len().min(w0.len()).min(w1.len()) / 4;
+    if words == 0 {
+        return;
+    }
+    // SAFETY: the loop reads `words` whole words from each of `x`, `w0` and `w1`, which hold at
+    // least `4 · words` bytes (computed just above); unaligned word loads are architectural on
+    // Armv7-M (`LDR`, not `LDRD`/`LDM`). Only the named registers and the flags change.
+    unsafe {
+        core::arch::asm!(
+            "2:",
+            "ldr {xv}, [{xp}], #4",
+            "ldr {v}, [{p0}], #4",
+            "sxtb16 {xe}, {xv}",
+            "sxtb16 {xo}, {xv}, ror #8",
+            "sxtb16 {t}, {v}",
+            "smlad {s0}, {xe}, {t}, {s0}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s0}, {xo}, {t}, {s0}",
+            "ldr {v}, [{p1}], #4",
+            "sxtb16 {t}, {v}",
+            "smlad {s1}, {xe}, {t}, {s1}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s1}, {xo}, {t}, {s1}",
+            "subs {n}, {n}, #1",
+            "bne 2b",
+            xp = inout(reg) x.as_ptr() => _,
+            p0 = inout(reg) w0.as_ptr() => _,
+            p1 = inout(reg) w1.as_ptr() => _,
+            n = inout(reg) words => _,
+            s0 = inout(reg) *s0,
+            s1 = inout(reg) *s1,
+            xv = out(reg) _,
+            xe = out(reg) _,
+            xo = out(reg) _,
+            v = out(reg) _,
+            t = out(reg) _,
+            options(nostack, readonly),
+        );
+    }
+}
+
+/// The word loop of [`dot2`] in plain Rust (hosts, and Arm builds without `dsp`).
+#[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+#[inline(always)]
+fn dot2_words(x: &[u8], w0: &[u8], w1: &[u8], s0: &mut i32, s1: &mut i32) {
+    for ((xq, q0), q1) in x
+        .chunks_exact(4)
+        .zip(w0.chunks_exact(4))
+        .zip(w1.chunks_exact(4))
+    {
+        let xv = word(xq);
+        let (xe, xo) = (sxtb16(xv), sxtb16_ror8(xv));
+        let (v0, v1) = (word(q0), word(q1));
+        *s0 = smlad(xe, sxtb16(v0), *s0);
+        *s0 = smlad(xo, sxtb16_ror8(v0), *s0);
+        *s1 = smlad(xe, sxtb16(v1), *s1);
+        *s1 = smlad(xo, sxtb16_ror8(v1), *s1);
+    }
+}
+
+/// Two dot products of `x` with rows `w0` and `w1` (all of `x`'s length).
+#[inline(always)]
+fn dot2(x: &[u8], w0: &[u8], w1: &[u8]) -> (i32, i32) {
+    let (mut s0, mut s1) = (0i32, 0i32);
+    dot2_words(x, w0, w1, &mut s0, &mut s1);
+    let tail = x.len() / 4 * 4;
+    let (xr, r0, r1) = (
+        x.get(tail..).unwrap_or(&[]),
+        w0.get(tail..).unwrap_or(&[]),
+        w1.get(tail..).unwrap_or(&[]),
+    );
+    for ((&a, &b0), &b1) in xr.iter().zip(r0).zip(r1) {
+        let a = i32::from(a as i8);
+        s0 = s0.wrapping_add(a * i32::from(b0 as i8));
+        s1 = s1.wrapping_add(a * i32::from(b1 as i8));
+    }
+    (s0, s1)
+}
+
+/// One dot product (the odd row out).
+#[inline(always)]
+fn dot1(x: &[u8], w: &[u8]) -> i32 {
+    let mut s = 0i32;
+    let (xc, c) = (x.chunks_exact(4), w.chunks_exact(4));
+    let (xr, r) = (xc.remainder(), c.remainder());
+    for (xq, q) in xc.zip(c) {
+        let (xv, v) = (word(xq), word(q));
+        s = smlad(sxtb16(xv), sxtb16(v), s);
+        s = smlad(sxtb16_ror8(xv), sxtb16_ror8(v), s);
+    }
+    for (&a, &b) in xr.iter().zip(r) {
+        s = s.wrapping_add(i32::from(a as i8) * i32::from(b as i8));
+    }
+    s
+}
+
+/// `out[r] = Σᵢ x[i]·w[r·n + i]` for each row `r` (`n = x.len()`, `w` int8 bytes, at least
+/// `out.len()` rows of `n`): what [`super::reference::dense_i8`] computes, two rows per pass.
+pub fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
+    let x: &[u8] = bytemuck::cast_slice(x);
+    let n = x.len();
+    if n == 0 {
+        out.iter_mut().for_each(|o| *o = 0);
+        return;
+    }
+    let mut rows = w.chunks_exact(n);
+    let mut pairs = out.chunks_exact_mut(2);
+    for pair in &mut pairs {
+        let (Some(w0), Some(w1)) = (rows.next(), rows.next()) else {
+            return;
+        };
+        let (a, b) = dot2(x, w0, w1);
+        pair[0] = a;
+        pair[1] = b;
+    }
+    if let ([last], Some(w0)) = (pairs.into_remainder(), rows.next()) {
+        *last = dot1(x, w0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_instruction_models_follow_the_arm_definitions() {
+        // SXTB16: bytes 0 and 2, sign-extended; with ROR #8, bytes 1 and 3.
+        assert_eq!(sxtb16(0x80_7F_01_FF), 0x007F_FFFF);
+        assert_eq!(sxtb16_ror8(0x80_7F_01_FF), 0xFF80_0001);
+        // SMLAD: both halfword products added to the accumulator, wrapping.
+        let (x, y) = (0x0003_FFFE, 0x0005_0007); // (3, −2) · (5, 7)
+        assert_eq!(smlad(x, y, 100), 100 + 15 - 14);
+        let big = 0x8000_8000; // (−32768, −32768)
+        assert_eq!(smlad(big, big, i32::MAX), i32::MAX.wrapping_add(1 << 31));
+    }
+
+    #[test]
+    fn rows_match_the_reference_bit_for_bit() {
+        let mut s = 0x1234_5678u32;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            s
+        };
+        for (n, rows) in [
+            (1, 1),
+            (3, 2),
+            (4, 3),
+            (7, 5),
+            (41, 7),
+            (196, 16),
+            (256, 60),
+            (1024, 3),
+        ] {
+            let x: std::vec::Vec<i8> = (0..n).map(|_| next() as i8).collect();
+            let w: std::vec::Vec<u8> = (0..n * rows).map(|_| next() as u8).collect();
+            let (mut a, mut b) = (vec![0i32; rows], vec![7i32; rows]);
+            super::super::reference::dense_i8(&x, &w, &mut a);
+            rows_i8(&x, &w, &mut b);
+            assert_eq!(a, b, "{n}×{rows}");
+            // −128 appears in activations' bytes here too: products up to 2¹⁴.
+            let x = vec![-128i8; n];
+            let w = vec![0x80u8; n * rows];
+            rows_i8(&x, &w, &mut b);
+            assert!(b.iter().all(|&v| v == 16_384 * n as i32));
+        }
+        // Short weights: rows that are missing are left alone, never read out of bounds.
+        let mut out = [9i32; 3];
+        rows_i8(&[1, 2], &[1, 1, 1, 1], &mut out);
+        assert_eq!(out, [3, 3, 9]);
+    }
+}
