@@ -156,7 +156,8 @@ fn project(anchor: &Anchor, s: &Shape) -> Option<(f64, f64)> {
 /// Articulation `(opening, width)` of each shape, in the articulatory model's units: each frame
 /// aligned onto the anchor's neutral face and projected onto its opening and width directions,
 /// relative to the model's `mean` shape, which is taken to stand for the average articulation
-/// of running speech ([`speech_average`]): so a model trained on other faces reads the same.
+/// of running speech (the articulatory model averaged over a real sentence): so a model trained
+/// on other faces reads the same.
 pub fn articulation(shapes: &[Shape], mean: &Shape) -> Vec<(f64, f64)> {
     let anchor = Anchor::carphone();
     let base = project(&anchor, mean).unwrap_or((0.0, 0.0));

@@ -139,13 +139,21 @@ fn i8_params<'a>(p: &Params<'a>) -> I8Layer<'a> {
 
 /// Adds the bias, requantises, looks up `tanh`: `acc[i]` → `out[i]`, channel `i mod channels`.
 fn activate_i8(l: &I8Layer<'_>, acc: &[i32], channels: usize, out: &mut [i8]) {
-    for (i, (&a, y)) in acc.iter().zip(out.iter_mut()).enumerate() {
-        let o = i % channels.max(1);
-        let pre = requantizer(l.requant, o).apply(a.wrapping_add(i32_at(l.bias, o)));
-        *y = l
-            .table
-            .get((i32::from(pre) + 128) as usize)
-            .map_or(0, |&t| t as i8);
+    let channels = channels.max(1);
+    let n = acc.len().min(out.len());
+    // Channel by channel (outputs are `[position][channel]`): each channel's bias and
+    // requantiser are read from flash once.
+    for o in 0..channels.min(n) {
+        let (bias, r) = (i32_at(l.bias, o), requantizer(l.requant, o));
+        let mut i = o;
+        while i < n {
+            let pre = r.apply(acc[i].wrapping_add(bias));
+            out[i] = l
+                .table
+                .get((i32::from(pre) + 128) as usize)
+                .map_or(0, |&t| t as i8);
+            i += channels;
+        }
     }
 }
 

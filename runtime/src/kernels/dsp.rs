@@ -1,9 +1,10 @@
 //! int8 dot products with the Armv7E-M DSP instructions (Cortex-M4, M7, M33 with DSP): `SXTB16`
 //! unpacks two of a word's four bytes into sign-extended halfwords, `SMLAD` multiplies two
 //! halfword pairs and adds both products to an accumulator — two multiply-accumulates per
-//! instruction. [`rows_i8`] computes two output rows per pass, so each input word is unpacked once
-//! for both: per four inputs and two rows, 3 loads, 6 unpacks and 4 `SMLAD`s (1.6 instructions
-//! per multiply-accumulate before loop overhead).
+//! instruction. [`rows_i8`] computes three output rows per pass, so each input word is unpacked
+//! once for all three: per four inputs, 4 loads, 8 unpacks and 6 `SMLAD`s (1.5 instructions per
+//! multiply-accumulate, 1.67 with the loop branch); the last one or two rows go two or one at a
+//! time.
 //!
 //! This is the one module of the crate with `unsafe` code: the three instructions, each a single
 //! `asm!` statement with no memory access, built only for `target_arch = "arm"` with the `dsp`
@@ -136,6 +137,91 @@ fn dot2_words(x: &[u8], w0: &[u8], w1: &[u8], s0: &mut i32, s1: &mut i32) {
     }
 }
 
+/// The word loop of [`dot3`] in one `asm!` block: per input word, four post-incremented loads,
+/// eight unpacks and six `SMLAD`s, then the loop branch (20 instructions per 12
+/// multiply-accumulates).
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
+    let words = x.len().min(w[0].len()).min(w[1].len()).min(w[2].len()) / 4;
+    if words == 0 {
+        return;
+    }
+    // SAFETY: as in `dot2_words`: `words` whole words are read from `x` and from each row, all
+    // at least `4 · words` bytes long; registers and flags only otherwise.
+    unsafe {
+        core::arch::asm!(
+            "2:",
+            "ldr {v}, [{xp}], #4",
+            "sxtb16 {xe}, {v}",
+            "sxtb16 {xo}, {v}, ror #8",
+            "ldr {v}, [{p0}], #4",
+            "sxtb16 {t}, {v}",
+            "smlad {s0}, {xe}, {t}, {s0}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s0}, {xo}, {t}, {s0}",
+            "ldr {v}, [{p1}], #4",
+            "sxtb16 {t}, {v}",
+            "smlad {s1}, {xe}, {t}, {s1}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s1}, {xo}, {t}, {s1}",
+            "ldr {v}, [{p2}], #4",
+            "sxtb16 {t}, {v}",
+            "smlad {s2}, {xe}, {t}, {s2}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s2}, {xo}, {t}, {s2}",
+            "subs {n}, {n}, #1",
+            "bne 2b",
+            xp = inout(reg) x.as_ptr() => _,
+            p0 = inout(reg) w[0].as_ptr() => _,
+            p1 = inout(reg) w[1].as_ptr() => _,
+            p2 = inout(reg) w[2].as_ptr() => _,
+            n = inout(reg) words => _,
+            s0 = inout(reg) s[0],
+            s1 = inout(reg) s[1],
+            s2 = inout(reg) s[2],
+            xe = out(reg) _,
+            xo = out(reg) _,
+            v = out(reg) _,
+            t = out(reg) _,
+            options(nostack, readonly),
+        );
+    }
+}
+
+/// The word loop of [`dot3`] in plain Rust.
+#[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+#[inline(always)]
+fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
+    let words = x.len().min(w[0].len()).min(w[1].len()).min(w[2].len()) / 4;
+    for i in 0..words {
+        let xv = word(&x[4 * i..]);
+        let (xe, xo) = (sxtb16(xv), sxtb16_ror8(xv));
+        for (acc, row) in s.iter_mut().zip(w) {
+            let v = word(&row[4 * i..]);
+            *acc = smlad(xe, sxtb16(v), *acc);
+            *acc = smlad(xo, sxtb16_ror8(v), *acc);
+        }
+    }
+}
+
+/// Three dot products of `x` with rows `w` (all of `x`'s length).
+#[inline(always)]
+fn dot3(x: &[u8], w: [&[u8]; 3]) -> [i32; 3] {
+    let mut s = [0i32; 3];
+    dot3_words(x, w, &mut s);
+    let tail = x.len() / 4 * 4;
+    for (i, &a) in x.iter().enumerate().skip(tail) {
+        let a = i32::from(a as i8);
+        for (acc, row) in s.iter_mut().zip(w) {
+            let b = row.get(i).map_or(0, |&b| i32::from(b as i8));
+            *acc = acc.wrapping_add(a * b);
+        }
+    }
+    s
+}
+
 /// The word loop of [`dot2`] in plain Rust (hosts, and Arm builds without `dsp`).
 #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
 #[inline(always)]
@@ -200,18 +286,19 @@ pub fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
         out.iter_mut().for_each(|o| *o = 0);
         return;
     }
-    let mut rows = w.chunks_exact(n);
-    let mut pairs = out.chunks_exact_mut(2);
-    for pair in &mut pairs {
-        let (Some(w0), Some(w1)) = (rows.next(), rows.next()) else {
-            return;
-        };
-        let (a, b) = dot2(x, w0, w1);
-        pair[0] = a;
-        pair[1] = b;
+    // Only rows that are all there are computed; outputs beyond them are left alone.
+    let rows = (w.len() / n).min(out.len());
+    let (out, mut w) = (&mut out[..rows], w.chunks_exact(n));
+    let mut triples = out.chunks_exact_mut(3);
+    for triple in &mut triples {
+        if let (Some(w0), Some(w1), Some(w2)) = (w.next(), w.next(), w.next()) {
+            triple.copy_from_slice(&dot3(x, [w0, w1, w2]));
+        }
     }
-    if let ([last], Some(w0)) = (pairs.into_remainder(), rows.next()) {
-        *last = dot1(x, w0);
+    match (triples.into_remainder(), w.next(), w.next()) {
+        ([a, b], Some(w0), Some(w1)) => (*a, *b) = dot2(x, w0, w1),
+        ([a], Some(w0), _) => *a = dot1(x, w0),
+        _ => {}
     }
 }
 
