@@ -3,7 +3,7 @@
 //! halfword pairs and adds both products to an accumulator — two multiply-accumulates per
 //! instruction. [`rows_i8`] computes three output rows per pass, so each input word is unpacked
 //! once for all three: per four inputs, 4 loads, 8 unpacks and 6 `SMLAD`s (1.5 instructions per
-//! multiply-accumulate, 1.67 with the loop branch); the last one or two rows go two or one at a
+//! multiply-accumulate; 1.58 with the loop branch, taken once per two words); the last one or two rows go two or one at a
 //! time.
 //!
 //! This is the one module of the crate with `unsafe` code: the three instructions, each a single
@@ -137,22 +137,22 @@ fn dot2_words(x: &[u8], w0: &[u8], w1: &[u8], s0: &mut i32, s1: &mut i32) {
     }
 }
 
-/// The word loop of [`dot3`] in one `asm!` block: per input word, four post-incremented loads,
-/// eight unpacks and six `SMLAD`s, then the loop branch (20 instructions per 12
-/// multiply-accumulates).
+/// The word loop of [`dot3`]: pairs of input words in one `asm!` block (per word, four
+/// post-incremented loads, eight unpacks and six `SMLAD`s; the loop branch once per pair: 38
+/// instructions per 24 multiply-accumulates), then an odd last word with the same instructions
+/// one at a time.
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
 #[inline(always)]
 #[allow(unsafe_code)]
 fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
     let words = x.len().min(w[0].len()).min(w[1].len()).min(w[2].len()) / 4;
-    if words == 0 {
-        return;
-    }
-    // SAFETY: as in `dot2_words`: `words` whole words are read from `x` and from each row, all
-    // at least `4 · words` bytes long; registers and flags only otherwise.
-    unsafe {
-        core::arch::asm!(
-            "2:",
+    let pairs = words / 2;
+    if pairs > 0 {
+        // SAFETY: as in `dot2_words`: `2 · pairs ≤ words` whole words are read from `x` and
+        // from each row, all at least `4 · words` bytes long; registers and flags only otherwise.
+        unsafe {
+            core::arch::asm!(
+                "2:",
             "ldr {v}, [{xp}], #4",
             "sxtb16 {xe}, {v}",
             "sxtb16 {xo}, {v}, ror #8",
@@ -171,22 +171,51 @@ fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
             "smlad {s2}, {xe}, {t}, {s2}",
             "sxtb16 {t}, {v}, ror #8",
             "smlad {s2}, {xo}, {t}, {s2}",
-            "subs {n}, {n}, #1",
-            "bne 2b",
-            xp = inout(reg) x.as_ptr() => _,
-            p0 = inout(reg) w[0].as_ptr() => _,
-            p1 = inout(reg) w[1].as_ptr() => _,
-            p2 = inout(reg) w[2].as_ptr() => _,
-            n = inout(reg) words => _,
-            s0 = inout(reg) s[0],
-            s1 = inout(reg) s[1],
-            s2 = inout(reg) s[2],
-            xe = out(reg) _,
-            xo = out(reg) _,
-            v = out(reg) _,
-            t = out(reg) _,
-            options(nostack, readonly),
-        );
+            "ldr {v}, [{xp}], #4",
+            "sxtb16 {xe}, {v}",
+            "sxtb16 {xo}, {v}, ror #8",
+            "ldr {v}, [{p0}], #4",
+            "sxtb16 {t}, {v}",
+            "smlad {s0}, {xe}, {t}, {s0}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s0}, {xo}, {t}, {s0}",
+            "ldr {v}, [{p1}], #4",
+            "sxtb16 {t}, {v}",
+            "smlad {s1}, {xe}, {t}, {s1}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s1}, {xo}, {t}, {s1}",
+            "ldr {v}, [{p2}], #4",
+            "sxtb16 {t}, {v}",
+            "smlad {s2}, {xe}, {t}, {s2}",
+            "sxtb16 {t}, {v}, ror #8",
+            "smlad {s2}, {xo}, {t}, {s2}",
+                "subs {n}, {n}, #1",
+                "bne 2b",
+                xp = inout(reg) x.as_ptr() => _,
+                p0 = inout(reg) w[0].as_ptr() => _,
+                p1 = inout(reg) w[1].as_ptr() => _,
+                p2 = inout(reg) w[2].as_ptr() => _,
+                n = inout(reg) pairs => _,
+                s0 = inout(reg) s[0],
+                s1 = inout(reg) s[1],
+                s2 = inout(reg) s[2],
+                xe = out(reg) _,
+                xo = out(reg) _,
+                v = out(reg) _,
+                t = out(reg) _,
+                options(nostack, readonly),
+            );
+        }
+    }
+    if words % 2 == 1 {
+        let at = 4 * (words - 1);
+        let xv = word(&x[at..]);
+        let (xe, xo) = (sxtb16(xv), sxtb16_ror8(xv));
+        for (acc, row) in s.iter_mut().zip(w) {
+            let v = word(&row[at..]);
+            *acc = smlad(xe, sxtb16(v), *acc);
+            *acc = smlad(xo, sxtb16_ror8(v), *acc);
+        }
     }
 }
 
