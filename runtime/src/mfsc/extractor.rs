@@ -324,21 +324,27 @@ impl<const N: usize> Mfsc<N> {
     /// Window, FFT, power spectrum, filterbank and logarithm of the frame starting at sample
     /// `start`, into `self.energies`.
     fn compute(&mut self, start: i64) {
-        let w = self.geometry.window;
-        let end = self.pushed as i64;
-        for (n, (out, &win)) in self.fft.iter_mut().zip(self.window.iter()).enumerate() {
-            let t = start + n as i64;
-            *out = if n < w && t >= 0 && t < end {
-                // `t mod N`: the ring holds samples `pushed − N .. pushed`, and this frame's
-                // window lies inside that span (`W ≤ N`).
-                self.ring
-                    .get(t as u64 as usize & (N - 1))
-                    .copied()
-                    .unwrap_or(0.0)
-                    * win
-            } else {
-                0.0
-            };
+        // Window positions `n` whose sample `t = start + n` exists: `0 ≤ t < pushed`, `n < W`.
+        let w = self.geometry.window.min(N) as i64;
+        let lo = (-start).clamp(0, w) as usize;
+        let hi = (self.pushed as i64 - start).clamp(lo as i64, w) as usize;
+        // The ring holds samples `pushed − N .. pushed` at `t mod N`, and this frame's window lies
+        // inside that span (`W ≤ N`): from `t_lo mod N` on, wrapping once.
+        let first = (start + lo as i64) as u64 as usize & (N - 1);
+        let (tail, head) = self.ring.split_at_checked(first).unwrap_or((&[], &[]));
+        let samples = head.iter().chain(tail.iter());
+        let window = self.window.get(lo..hi).unwrap_or(&[]);
+        let (before, rest) = self
+            .fft
+            .split_at_mut_checked(lo)
+            .unwrap_or((&mut [], &mut []));
+        before.fill(0.0);
+        let (inside, after) = rest
+            .split_at_mut_checked(hi - lo)
+            .unwrap_or((&mut [], &mut []));
+        after.fill(0.0);
+        for ((out, &x), &win) in inside.iter_mut().zip(samples).zip(window) {
+            *out = x * win;
         }
         let bands = self.geometry.bands;
         let energies = &mut self.energies;
@@ -347,19 +353,10 @@ impl<const N: usize> Mfsc<N> {
             return;
         };
         // Bins 1 … N/2 − 1, then the Nyquist bin, packed by microfft into bin 0's imaginary part.
-        let nyquist = spectrum.first().map_or(0.0, |c| c.im);
-        let interior = spectrum
-            .iter()
-            .enumerate()
-            .skip(1)
-            .map(|(k, c)| (k, c.re * c.re + c.im * c.im));
-        let bins = interior.chain(core::iter::once((N / 2, nyquist * nyquist)));
-        for (k, power) in bins {
-            let (Some(&seg), Some(&w)) = (self.segment.get(k), self.rise.get(k)) else {
-                continue;
-            };
+        #[inline(always)]
+        fn add(energies: &mut [f32], bands: usize, seg: u8, w: f32, power: f32) {
             if seg == NO_SEGMENT {
-                continue;
+                return;
             }
             let seg = usize::from(seg);
             if let Some(e) = seg.checked_sub(1).and_then(|b| energies.get_mut(b)) {
@@ -370,6 +367,19 @@ impl<const N: usize> Mfsc<N> {
                     *e += w * power;
                 }
             }
+        }
+        let nyquist = spectrum.first().map_or(0.0, |c| c.im);
+        let half = N / 2;
+        let (segment, rise) = (
+            self.segment.get(1..half).unwrap_or(&[]),
+            self.rise.get(1..half).unwrap_or(&[]),
+        );
+        let interior = spectrum.get(1..half).unwrap_or(&[]);
+        for ((c, &seg), &w) in interior.iter().zip(segment).zip(rise) {
+            add(energies, bands, seg, w, c.re * c.re + c.im * c.im);
+        }
+        if let (Some(&seg), Some(&w)) = (self.segment.get(half), self.rise.get(half)) {
+            add(energies, bands, seg, w, nyquist * nyquist);
         }
         for e in energies.iter_mut().take(bands) {
             *e = libm::logf(if *e > ENERGY_FLOOR { *e } else { ENERGY_FLOOR });
