@@ -36,7 +36,7 @@ for pair in multimodal:multimodal speech:audio; do
     "$B" parity "models/$name.sfm" --reference "$GRID/run-$arch" --data "$GRID/prepared" \
         --report "$WORK/$name-parity.json"
     "$B" card "models/$name.sfm" --run "$GRID/run-$arch" --eval "$GRID/report.json" \
-        --parity "$WORK/$name-parity.json" \
+        --parity "$WORK/$name-parity.json" --convert "$WORK/$name-convert.json" \
         --command "models/regenerate.sh (speechface ${STUDY[*]}, then convert, parity, card)" \
         --out "models/$name.md"
 done

@@ -24,6 +24,8 @@ pub struct Sources<'a> {
     pub eval: &'a Value,
     /// `speechface parity --report` output.
     pub parity: &'a Value,
+    /// `speechface convert --report` output, if kept.
+    pub convert: Option<&'a Value>,
     /// The command that regenerates the model.
     pub command: &'a str,
 }
@@ -201,10 +203,18 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         fmt(num(s.run, &["best_epoch"]), 0),
         fmt(num(s.run, &["best_val_mse"]), 4),
     );
-    let _ = writeln!(
-        t,
-        "- Converted with `speechface convert` (int8, calibrated on 4000 training frames).\n"
-    );
+    match s.convert.and_then(|c| num(c, &["calibration_frames"])) {
+        Some(n) => {
+            let _ = writeln!(
+                t,
+                "- Converted with `speechface convert` (int8, activation scales calibrated on \
+                 {n:.0} training frames).\n"
+            );
+        }
+        None => {
+            let _ = writeln!(t, "- Converted with `speechface convert` (int8).\n");
+        }
+    }
 
     let _ = writeln!(
         t,
@@ -269,4 +279,91 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         s.file_name
     );
     Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_card_carries_the_reports_figures_and_the_file_s_own() {
+        let bytes = include_bytes!("../../models/tiny-multimodal.sfm");
+        let json = |s: &str| -> Value { serde_json::from_str(s).unwrap() };
+        let run = json(
+            r#"{"options": {"device": "flex", "learning_rate": 0.001, "batch": 128,
+            "epochs": 30, "patience": 5, "samples_per_epoch": 16384, "seed": 7},
+            "best_epoch": 22, "best_val_mse": 1.25}"#,
+        );
+        let pipeline = json(
+            r#"{"corpus": "C (1600 utterances, grid)",
+            "split": {"train": ["s1"], "val": ["s2"], "test": ["s3"]}}"#,
+        );
+        let eval = json(
+            r#"{"rows": [{"arch": "speech", "figures": {"pca_mse": 9.0}},
+            {"arch": "multimodal", "figures": {"frames": 100, "pca_mse": 0.9876,
+            "shape_mse": 0.4321, "lip_max_error": 1.5,
+            "bilabial": {"true_gap": 0.2, "open_vowel_true_gap": 15.0, "predicted_gap": 0.5}}}]}"#,
+        );
+        let parity = json(
+            r#"{"paths": [{"path": "runtime int8", "pca_max_abs": 0.5,
+            "landmark_max_px": 0.0758, "landmark_mean_px": 0.0075, "shape_mse": 0.4444}],
+            "checks": [{"ok": true}]}"#,
+        );
+        let convert = json(r#"{"calibration_frames": 1234}"#);
+        let card = write(&Sources {
+            file_name: "m.sfm",
+            bytes,
+            run: &run,
+            pipeline: &pipeline,
+            eval: &eval,
+            parity: &parity,
+            convert: Some(&convert),
+            command: "regen",
+        })
+        .unwrap();
+        for want in [
+            format!(
+                "| size | {} bytes (CRC-32 of the file `{:08x}`) |",
+                bytes.len(),
+                speechface::crc32(bytes)
+            ),
+            "seed 7; best epoch 22".into(),
+            "| PCA-space MSE (px²) | 0.988 |".into(),
+            "| 0.4321 | 0.4444 |".into(),
+            "calibrated on 1234 training frames".into(),
+            "all bounds met".into(),
+            "lookahead | 7 video frames, 287.5 ms".into(),
+            "--phones".into(),
+            "train s1, validation s2, test s3".into(),
+        ] {
+            assert!(card.contains(&want), "missing {want:?} in\n{card}");
+        }
+        // A failed check is said so; garbage bytes are refused.
+        let failed = json(r#"{"paths": [], "checks": [{"ok": false}]}"#);
+        let card = write(&Sources {
+            parity: &failed,
+            convert: None,
+            file_name: "m.sfm",
+            bytes,
+            run: &run,
+            pipeline: &pipeline,
+            eval: &eval,
+            command: "regen",
+        })
+        .unwrap();
+        assert!(card.contains("**a bound failed**") && card.contains("(int8).\n"));
+        assert!(
+            write(&Sources {
+                bytes: b"not a model",
+                parity: &parity,
+                convert: None,
+                file_name: "m.sfm",
+                run: &run,
+                pipeline: &pipeline,
+                eval: &eval,
+                command: "regen",
+            })
+            .is_err()
+        );
+    }
 }

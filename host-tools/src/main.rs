@@ -193,6 +193,9 @@ enum Command {
         /// The parity report (`parity --report`).
         #[arg(long)]
         parity: PathBuf,
+        /// The conversion report (`convert --report`), for the calibration it used.
+        #[arg(long)]
+        convert: Option<PathBuf>,
         /// The command that regenerates the model, quoted in the card.
         #[arg(long)]
         command: String,
@@ -628,10 +631,12 @@ wrote {}",
             run,
             eval,
             parity,
+            convert,
             command,
             out,
         } => {
             use speechface_host::card;
+            let convert = convert.map(|c| card::read_json(&c)).transpose()?;
             let bytes = speechface_host::runtime::read_model(&model)?;
             let file_name = model
                 .file_name()
@@ -644,6 +649,7 @@ wrote {}",
                 pipeline: &card::read_json(&run.join("pipeline.json"))?,
                 eval: &card::read_json(&eval)?,
                 parity: &card::read_json(&parity)?,
+                convert: convert.as_ref(),
                 command: &command,
             })
             .map_err(|e| format!("{}: {e}", model.display()))?;
