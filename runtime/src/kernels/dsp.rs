@@ -3,16 +3,18 @@
 //! halfword pairs and adds both products to an accumulator — two multiply-accumulates per
 //! instruction. [`rows_i8`] computes three output rows per pass, so each input word is unpacked
 //! once for all three: per four inputs, 4 loads, 8 unpacks and 6 `SMLAD`s (1.5 instructions per
-//! multiply-accumulate; 1.58 with the loop branch, taken once per two words); the last one or two rows go two or one at a
-//! time.
+//! multiply-accumulate; 1.58 with the loop branch, taken once per two words). The last one or
+//! two rows of a layer go one or two at a time.
 //!
-//! This is the one module of the crate with `unsafe` code: the three instructions, each a single
-//! `asm!` statement with no memory access, built only for `target_arch = "arm"` with the `dsp`
-//! feature. Elsewhere the same functions are written out in plain Rust ([`sxtb16`], [`smlad`]), so
-//! the kernel's structure is tested on any host against [`super::reference`]; on the device the
-//! firmware example checks the instructions themselves against the reference, and its whole log
-//! against the host's, bit for bit. `SMLAD`'s additions wrap (they only set the Q flag on
-//! overflow), like the reference's `wrapping_add`: the results are identical.
+//! This is the one module of the crate with `unsafe` code, all of it `asm!`: the three
+//! instructions as single-instruction statements with no memory access, and the inner word loops
+//! of the two- and three-row dot products, which read only the slices they are given. Each block
+//! has its `// SAFETY:` comment, and all of it is built only for `target_arch = "arm"` with the
+//! `dsp` feature. Elsewhere the same functions are written out in plain Rust ([`sxtb16`],
+//! [`smlad`]), so the kernel's structure is tested on any host against [`super::reference`]; on
+//! the device the firmware example checks the instructions themselves against the reference, and
+//! its whole log against the host's, bit for bit. `SMLAD`'s additions wrap (they only set the Q
+//! flag on overflow), like the reference's `wrapping_add`: the results are identical.
 
 /// `SXTB16 x`: bytes 0 and 2 of `x`, sign-extended to the low and high halfwords.
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
@@ -307,7 +309,7 @@ fn dot1(x: &[u8], w: &[u8]) -> i32 {
 }
 
 /// `out[r] = Σᵢ x[i]·w[r·n + i]` for each row `r` (`n = x.len()`, `w` int8 bytes, at least
-/// `out.len()` rows of `n`): what [`super::reference::dense_i8`] computes, two rows per pass.
+/// `out.len()` rows of `n`): what [`super::reference::dense_i8`] computes, three rows per pass.
 pub fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     let x: &[u8] = bytemuck::cast_slice(x);
     let n = x.len();

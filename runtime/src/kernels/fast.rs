@@ -2,7 +2,7 @@
 //!
 //! int8: every output is one contiguous dot product ([`dot_i8`]: 32 independent lanes, which
 //! compilers vectorise into multiply-add instructions; on Armv7E-M with the `dsp` feature,
-//! [`super::dsp::rows_i8`], two rows per pass with `SMLAD`), dense rows and convolution windows
+//! [`super::dsp::rows_i8`], three rows per pass with `SMLAD`), dense rows and convolution windows
 //! alike (the position-major convolution layout makes each window contiguous). Integer sums wrap like
 //! the reference's (they cannot overflow for the layer sizes the loader accepts), so lane order
 //! does not matter. `f32`: four dense rows per pass over the input, each row's terms still added
@@ -39,7 +39,7 @@ pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     rows_i8(x, w, out);
 }
 
-/// `out[r] = x · w[r]` for each row: two rows per pass with the DSP instructions on Armv7E-M
+/// `out[r] = x · w[r]` for each row: three rows per pass with the DSP instructions on Armv7E-M
 /// (feature `dsp`), one [`dot_i8`] per row elsewhere.
 #[inline(always)]
 fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
