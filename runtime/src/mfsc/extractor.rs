@@ -332,7 +332,6 @@ impl<const N: usize> Mfsc<N> {
         // inside that span (`W ≤ N`): from `t_lo mod N` on, wrapping once.
         let first = (start + lo as i64) as u64 as usize & (N - 1);
         let (tail, head) = self.ring.split_at_checked(first).unwrap_or((&[], &[]));
-        let samples = head.iter().chain(tail.iter());
         let window = self.window.get(lo..hi).unwrap_or(&[]);
         let (before, rest) = self
             .fft
@@ -343,7 +342,14 @@ impl<const N: usize> Mfsc<N> {
             .split_at_mut_checked(hi - lo)
             .unwrap_or((&mut [], &mut []));
         after.fill(0.0);
-        for ((out, &x), &win) in inside.iter_mut().zip(samples).zip(window) {
+        // Two straight runs: the ring from `first` to its end, then from its start.
+        let split = head.len().min(inside.len());
+        let (in_head, in_tail) = inside.split_at_mut(split);
+        let (w_head, w_tail) = window.split_at(split.min(window.len()));
+        for ((out, &x), &win) in in_head.iter_mut().zip(head).zip(w_head) {
+            *out = x * win;
+        }
+        for ((out, &x), &win) in in_tail.iter_mut().zip(tail).zip(w_tail) {
             *out = x * win;
         }
         let bands = self.geometry.bands;
@@ -359,7 +365,8 @@ impl<const N: usize> Mfsc<N> {
                 return;
             }
             let seg = usize::from(seg);
-            if let Some(e) = seg.checked_sub(1).and_then(|b| energies.get_mut(b)) {
+            // Segment 0 has no lower band (`0 − 1` wraps out of range).
+            if let Some(e) = energies.get_mut(seg.wrapping_sub(1)) {
                 *e += (1.0 - w) * power;
             }
             if seg < bands {
