@@ -253,16 +253,11 @@ fn kernel_count(model: &Model<'_>, counter: &Counter) {
 
 /// Instructions of the clip's reads alone (to take out of the timings that include them).
 fn read_cost(wav: Wav<'_>, counter: &Counter) -> u64 {
-    let mut source = ClipSource::new(wav);
-    let mut buf = [0i16; CHUNK];
     let t = counter.now();
-    loop {
-        let Ok(n) = source.read(&mut buf);
-        if n == 0 {
-            break;
-        }
-        core::hint::black_box(&buf);
-    }
+    let _ = for_each_chunk(wav, |chunk| {
+        core::hint::black_box(chunk);
+        Ok(())
+    });
     counter.since(t)
 }
 
@@ -272,20 +267,11 @@ fn mfsc_count(wav: Wav<'_>, counter: &Counter) -> Result<(), Failure> {
     let mut slot = None;
     let mfsc = Mfsc::<FFT>::new_in(&mut slot, &MfscConfig::grid(16_000))?;
     let mut frames = 0u64;
-    let mut source = ClipSource::new(wav);
-    let mut buf = [0i16; CHUNK];
     let t = counter.now();
-    loop {
-        let Ok(n) = source.read(&mut buf);
-        if n == 0 {
-            break;
-        }
-        mfsc.push_i16(&buf[..n], |f| {
-            core::hint::black_box(f.bands);
-            frames += 1;
-        });
-    }
-    mfsc.finish(|_| frames += 1);
+    stream_mfsc(mfsc, wav, &mut |f| {
+        core::hint::black_box(f.bands);
+        frames += 1;
+    })?;
     let total = counter.since(t).saturating_sub(read_cost(wav, counter));
     defmt::println!(
         "measure: mfsc {=u64} instructions per audio frame ({=u64} frames)",
@@ -333,25 +319,45 @@ fn mfsc_check(wav: Wav<'_>) -> Result<(), Failure> {
     let mut slot = None;
     let mfsc = Mfsc::<FFT>::new_in(&mut slot, &MfscConfig::grid(16_000))?;
     let (mut hash, mut frames) = (FNV_OFFSET, 0u32);
-    let mut on_frame = |f: speechface::mfsc::Frame<'_>| {
+    stream_mfsc(mfsc, wav, &mut |f| {
         frames += 1;
         fnv(&mut hash, f.bands.iter().copied());
-    };
-    let mut source = ClipSource::new(wav);
-    let mut buf = [0i16; CHUNK];
-    loop {
-        let Ok(n) = source.read(&mut buf);
-        if n == 0 {
-            break;
-        }
-        mfsc.push_i16(&buf[..n], &mut on_frame);
-    }
-    mfsc.finish(&mut on_frame);
+    })?;
     defmt::println!(
         "mfsc grid 16 kHz: {=u32} frames, fnv1a64 {=u64}",
         frames,
         hash
     );
+    Ok(())
+}
+
+/// Every chunk of the clip in order, as a microphone driver would deliver them, to `f`.
+fn for_each_chunk(
+    wav: Wav<'_>,
+    mut f: impl FnMut(&[i16]) -> Result<(), Failure>,
+) -> Result<(), Failure> {
+    let mut source = ClipSource::new(wav);
+    let mut buf = [0i16; CHUNK];
+    loop {
+        let Ok(n) = source.read(&mut buf);
+        if n == 0 {
+            return Ok(());
+        }
+        f(&buf[..n])?;
+    }
+}
+
+/// The clip through the front-end alone, then the end of the signal.
+fn stream_mfsc(
+    mfsc: &mut Mfsc<FFT>,
+    wav: Wav<'_>,
+    on_frame: &mut impl FnMut(speechface::mfsc::Frame<'_>),
+) -> Result<(), Failure> {
+    for_each_chunk(wav, |chunk| {
+        mfsc.push_i16(chunk, &mut *on_frame);
+        Ok(())
+    })?;
+    mfsc.finish(on_frame);
     Ok(())
 }
 
@@ -440,24 +446,19 @@ fn stream(
     let phone = |p: u8| Phone::from_index(usize::from(p)).ok_or(Failure::Phone(p));
     let rate = f64::from(wav.sample_rate);
     let mut events = events::EVENTS.iter().peekable();
-    let mut source = ClipSource::new(wav);
-    let mut buf = [0i16; CHUNK];
     let mut pushed = 0usize;
-    loop {
-        let Ok(n) = source.read(&mut buf);
-        if n == 0 {
-            break;
-        }
+    for_each_chunk(wav, |chunk| {
         while let Some(&&(p, start)) = events.peek() {
-            if start * rate > (pushed + n) as f64 {
+            if start * rate > (pushed + chunk.len()) as f64 {
                 break;
             }
             anim.push_phone(phone(p)?, start)?;
             events.next();
         }
-        anim.push_i16(&buf[..n], &mut *on_frame);
-        pushed += n;
-    }
+        anim.push_i16(chunk, &mut *on_frame);
+        pushed += chunk.len();
+        Ok(())
+    })?;
     for &(p, start) in events {
         anim.push_phone(phone(p)?, start)?;
     }

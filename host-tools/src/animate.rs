@@ -252,11 +252,11 @@ pub fn run(
                 .into(),
         }),
         (Source::Landmarks, _) => {
-            let m: Vec<f32> = speechface::model::le_f32s(model.blob().shape.mean).collect();
-            let mean: crate::landmarks::Shape = std::array::from_fn(|i| {
-                let at = |j: usize| f64::from(m.get(j).copied().unwrap_or(0.0));
-                [at(2 * i), at(2 * i + 1)]
-            });
+            // The mean shape: the reconstruction of all-zero PCA parameters.
+            let mut m = [0f32; 2 * LANDMARK_COUNT];
+            model.reconstruct(&[], &mut m);
+            let mean: crate::landmarks::Shape =
+                std::array::from_fn(|i| [f64::from(m[2 * i]), f64::from(m[2 * i + 1])]);
             Ok(visemes::from_landmarks(
                 &to_model_frame(&frames, viewport),
                 &mean,
@@ -279,15 +279,20 @@ pub fn run(
         .iter()
         .map(|f| inner_gap(&f.landmarks) / scale)
         .collect();
-    let pca: Vec<Vec<f32>> = frames.iter().map(|f| f.pca.clone()).collect();
-    let shown_segments = segments
-        .clone()
-        .unwrap_or_else(|| segments_of(&times, &shown, fps));
+    let pca: Vec<&[f32]> = frames.iter().map(|f| &f.pca[..]).collect();
+    let derived;
+    let shown_segments: &[PhoneSegment] = match &segments {
+        Some(s) => s,
+        None => {
+            derived = segments_of(&times, &shown, fps);
+            &derived
+        }
+    };
     crate::plot::pca_over_time(
         &times,
         &pca,
         &gap,
-        Some(&shown_segments),
+        Some(shown_segments),
         model.name(),
         &plot,
     )

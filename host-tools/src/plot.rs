@@ -168,7 +168,7 @@ pub fn loss_curve(epochs: &[(usize, f64, f64)], title: &str, path: &Path) -> Res
 /// (bottom). `pca[i]` holds frame `i`'s parameters; `phones` the phone shown at each frame.
 pub fn pca_over_time(
     times: &[f64],
-    pca: &[Vec<f32>],
+    pca: &[&[f32]],
     gap: &[f64],
     phones: Option<&[crate::labels::PhoneSegment]>,
     title: &str,
@@ -180,10 +180,10 @@ pub fn pca_over_time(
     root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
     let (top, bottom) = root.split_vertically(480);
     let t_end = times.last().copied().unwrap_or(0.0).max(0.04) + 0.02;
-    let k = pca.first().map_or(0, Vec::len);
+    let k = pca.first().map_or(0, |p| p.len());
     let lim = pca
         .iter()
-        .flatten()
+        .flat_map(|p| p.iter())
         .map(|v| f64::from(v.abs()))
         .filter(|v| v.is_finite())
         .fold(1.0f64, f64::max)

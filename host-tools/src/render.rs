@@ -141,6 +141,14 @@ pub struct Video<'a> {
     pub fps: f64,
 }
 
+/// An [`Error::Output`] about `path`.
+fn output_error(path: &Path) -> impl Fn(String) -> Error + '_ {
+    move |message| Error::Output {
+        path: path.to_owned(),
+        message,
+    }
+}
+
 /// Writes an animated GIF: `draw(i, rgb)` draws video frame `i`; `tick()` after each.
 pub fn write_gif(
     path: &Path,
@@ -153,10 +161,7 @@ pub fn write_gif(
         frames,
         fps,
     } = video;
-    let fail = |message: String| Error::Output {
-        path: path.to_owned(),
-        message,
-    };
+    let fail = output_error(path);
     let file = std::fs::File::create(path).map_err(|source| Error::Io {
         path: path.to_owned(),
         source,
@@ -217,10 +222,7 @@ pub fn write_mp4(
         frames,
         fps,
     } = video;
-    let fail = |message: String| Error::Output {
-        path: path.to_owned(),
-        message,
-    };
+    let fail = output_error(path);
     let mut child = Command::new(ffmpeg)
         .args(["-hide_banner", "-loglevel", "error", "-y"])
         .args(["-f", "rawvideo", "-pix_fmt", "rgb24"])

@@ -21,7 +21,7 @@ use crate::Error;
 use crate::labels::PhoneSegment;
 use crate::landmarks::Shape;
 use crate::shape::align_onto;
-use crate::synth::face::{Anchor, viseme};
+use crate::synth::face::{Anchor, dominance, viseme};
 
 /// Number of visemes.
 pub const VISEME_COUNT: usize = 15;
@@ -73,14 +73,9 @@ pub fn from_phones(segments: &[PhoneSegment], times: &[f64]) -> Vec<Weights> {
         .map(|&t| {
             let mut w = [0f64; VISEME_COUNT];
             for seg in segments {
-                let Some(v) = of_phone(seg.phone) else {
-                    continue;
-                };
-                let target = viseme(seg.phone);
-                // Full dominance inside the segment, decaying from its edges.
-                let dist = ((t - 0.5 * (seg.start + seg.end)).abs() - 0.5 * (seg.end - seg.start))
-                    .max(0.0);
-                w[v] += target.dominance * (-target.sharpness * dist).exp();
+                if let Some(v) = of_phone(seg.phone) {
+                    w[v] += dominance(seg, t);
+                }
             }
             normalised(w)
         })
@@ -273,15 +268,7 @@ mod tests {
         // Faces drawn by the articulatory model at a viseme's target come back as that viseme
         // (or one with nearly the same lip shape).
         let anchor = Anchor::carphone();
-        let id = Identity {
-            face_width: 1.0,
-            jaw_length: 1.0,
-            mouth_width: 1.0,
-            lip_thickness: 1.0,
-            articulation: 1.0,
-            size_px: 200.0,
-            centre: [180.0, 180.0],
-        };
+        let id = Identity::average(200.0, [180.0, 180.0]);
         let expr = Expression {
             open_gain: 1.0,
             ..Expression::default()

@@ -12,7 +12,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use speechface::animator::Viewport;
-use speechface::mfsc::{MfscConfig, Samples};
+use speechface::mfsc::MfscConfig;
 use speechface::model::{Model, Precision};
 use speechface::phones::Phone;
 use speechface::rig::{Rig, RigConfig, Servo};
@@ -34,13 +34,9 @@ pub fn model_bytes() -> Vec<u8> {
     std::fs::read(root().join("models/tiny-multimodal.sfm")).unwrap()
 }
 
-/// The clip's samples (16-bit).
-pub fn clip() -> Vec<i16> {
-    let audio = speechface_host::wav::read(&crate::data("arctic_a0009.wav")).unwrap();
-    match audio.pcm {
-        speechface_host::wav::Pcm::I16(s) => s,
-        speechface_host::wav::Pcm::F32(_) => panic!("the clip is 16-bit"),
-    }
+/// The clip.
+pub fn clip() -> speechface_host::wav::Audio {
+    speechface_host::wav::read(&crate::data("arctic_a0009.wav")).unwrap()
 }
 
 /// The clip's phone events (phone, start time in s), as `speechface animate` pushes them.
@@ -74,7 +70,7 @@ pub fn events_source() -> String {
 pub fn expected_log() -> String {
     let bytes = model_bytes();
     let model = Model::from_bytes(&bytes).unwrap();
-    let samples = clip();
+    let audio = clip();
     let mut s = String::new();
     writeln!(
         s,
@@ -90,7 +86,7 @@ pub fn expected_log() -> String {
     .unwrap();
     // The firmware's own check of its DSP kernels against the reference kernels (16 shapes).
     writeln!(s, "kernels: fast (DSP) = reference on 16 cases").unwrap();
-    let mfsc = runtime_mfsc(&MfscConfig::grid(16_000), Samples::I16(&samples));
+    let mfsc = runtime_mfsc(&MfscConfig::grid(16_000), audio.samples());
     writeln!(
         s,
         "mfsc grid 16 kHz: {} frames, fnv1a64 {}",
@@ -107,7 +103,6 @@ pub fn expected_log() -> String {
         req.lookahead_samples
     )
     .unwrap();
-    let audio = speechface_host::wav::read(&crate::data("arctic_a0009.wav")).unwrap();
     let frames = speechface_host::runtime::animate(
         &model,
         &audio,

@@ -321,17 +321,18 @@ fn kernel_major(c: &FConv) -> Vec<f32> {
     w
 }
 
-/// The first speech dense layer reads the flattened convolution output: PyTorch and burn flatten
-/// `[filter][position]`, the runtime `[position][filter]`; moves its columns accordingly.
-fn position_major(l: &FDense, filters: usize, positions: usize) -> FDense {
+/// A dense layer with its input columns reordered from `[a][b]` to `[b][a]` (unchanged unless
+/// `a · b` is its input width). The first speech dense layer reads the flattened convolution
+/// output: PyTorch and burn flatten `[filter][position]`, the runtime `[position][filter]`.
+pub(crate) fn transposed_columns(l: &FDense, a: usize, b: usize) -> FDense {
     let mut out = l.clone();
-    if filters * positions != l.inputs {
+    if a * b != l.inputs {
         return out;
     }
     for o in 0..l.outputs {
-        for f in 0..filters {
-            for p in 0..positions {
-                out.w[o * l.inputs + p * filters + f] = l.w[o * l.inputs + f * positions + p];
+        for i in 0..a {
+            for j in 0..b {
+                out.w[o * l.inputs + j * a + i] = l.w[o * l.inputs + i * b + j];
             }
         }
     }
@@ -718,7 +719,7 @@ pub fn convert(
         .iter()
         .enumerate()
         .map(|(i, l)| match (i, net.conv.last()) {
-            (0, Some(c)) => position_major(l, c.filters, c.pooled_len()),
+            (0, Some(c)) => transposed_columns(l, c.filters, c.pooled_len()),
             _ => l.clone(),
         })
         .collect();

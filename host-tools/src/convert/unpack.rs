@@ -5,7 +5,9 @@
 
 use speechface::model::{Conv, Dense, Model, Params, le_f32s};
 
-use super::{ConvertError, FConv, FDense, FloatNet, Meta, PipelineParts, Quant, convert};
+use super::{
+    ConvertError, FConv, FDense, FloatNet, Meta, PipelineParts, Quant, convert, transposed_columns,
+};
 
 /// Scale of the activations between layers (`tanh` outputs, int8 models).
 const ACT: f64 = 1.0 / 127.0;
@@ -111,7 +113,8 @@ impl FloatNet {
             .map(|(i, l)| {
                 let mut d = dense(l, ACT);
                 if let (0, Some(c)) = (i, conv.last()) {
-                    d = filter_major(&d, c.filters, c.pooled_len());
+                    // The runtime's `[position][filter]` back to `[filter][position]`.
+                    d = transposed_columns(&d, c.pooled_len(), c.filters);
                 }
                 d
             })
@@ -125,23 +128,6 @@ impl FloatNet {
             output: dense(&n.output, ACT),
         }
     }
-}
-
-/// The inverse of the converter's `position_major`: columns `[position][filter]` back to
-/// `[filter][position]`.
-fn filter_major(l: &FDense, filters: usize, positions: usize) -> FDense {
-    let mut out = l.clone();
-    if filters * positions != l.inputs {
-        return out;
-    }
-    for o in 0..l.outputs {
-        for f in 0..filters {
-            for p in 0..positions {
-                out.w[o * l.inputs + f * positions + p] = l.w[o * l.inputs + p * filters + f];
-            }
-        }
-    }
-    out
 }
 
 /// The same model stored in `f32` (int8 weights dequantised; an `f32` model comes back as it

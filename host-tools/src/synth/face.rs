@@ -242,6 +242,19 @@ pub struct Identity {
 }
 
 impl Identity {
+    /// The average speaker (every proportion 1), `size_px` large, centred at `centre`.
+    pub fn average(size_px: f64, centre: [f64; 2]) -> Identity {
+        Identity {
+            face_width: 1.0,
+            jaw_length: 1.0,
+            mouth_width: 1.0,
+            lip_thickness: 1.0,
+            articulation: 1.0,
+            size_px,
+            centre,
+        }
+    }
+
     /// A random identity.
     pub fn random(rng: &mut Rng) -> Identity {
         Identity {
@@ -271,15 +284,21 @@ pub struct Expression {
     pub upper_lip: f64,
 }
 
+/// A phone segment's dominance at time `t`: full (`α`) within the segment, decaying as
+/// `α·exp(−θ·d)` with the distance `d` from its nearer edge.
+pub fn dominance(seg: &PhoneSegment, t: f64) -> f64 {
+    let v = viseme(seg.phone);
+    let c = 0.5 * (seg.start + seg.end);
+    let dist = ((t - c).abs() - 0.5 * (seg.end - seg.start)).max(0.0);
+    v.dominance * (-v.sharpness * dist).exp()
+}
+
 /// The articulatory trajectory (opening, width) at time `t` from the phones.
 pub fn articulate(phones: &[PhoneSegment], t: f64) -> (f64, f64) {
     let (mut so, mut sw, mut sd) = (0.0, 0.0, 0.0);
     for seg in phones {
         let v = viseme(seg.phone);
-        let c = 0.5 * (seg.start + seg.end);
-        // Dominance is full within the segment and decays from its edges.
-        let dist = ((t - c).abs() - 0.5 * (seg.end - seg.start)).max(0.0);
-        let d = v.dominance * (-v.sharpness * dist).exp();
+        let d = dominance(seg, t);
         so += d * v.open;
         sw += d * v.width;
         sd += d;
@@ -421,15 +440,7 @@ mod tests {
     #[test]
     fn bilabials_close_the_lips_between_open_vowels() {
         let a = Anchor::carphone();
-        let id = Identity {
-            face_width: 1.0,
-            jaw_length: 1.0,
-            mouth_width: 1.0,
-            lip_thickness: 1.0,
-            articulation: 1.0,
-            size_px: 160.0,
-            centre: [90.0, 100.0],
-        };
+        let id = Identity::average(160.0, [90.0, 100.0]);
         let seg = |s: f64, e: f64, n: &str| PhoneSegment {
             start: s,
             end: e,

@@ -92,6 +92,44 @@ fn word(b: &[u8]) -> u32 {
     }
 }
 
+/// Loads the next input word (`{xp}`, post-incremented) and unpacks it into `{xe}` (bytes 0, 2)
+/// and `{xo}` (bytes 1, 3); `{v}` is scratch.
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+macro_rules! x_word {
+    () => {
+        concat!(
+            "ldr {v}, [{xp}], #4\n",
+            "sxtb16 {xe}, {v}\n",
+            "sxtb16 {xo}, {v}, ror #8\n",
+        )
+    };
+}
+
+/// Loads the next word of the row at `{$p}` (post-incremented), unpacks it and adds its two
+/// halfword pairs times `{xe}` and `{xo}` to `{$s}`; `{v}` and `{t}` are scratch.
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+macro_rules! row_word {
+    ($p:literal, $s:literal) => {
+        concat!(
+            "ldr {v}, [{",
+            $p,
+            "}], #4\n",
+            "sxtb16 {t}, {v}\n",
+            "smlad {",
+            $s,
+            "}, {xe}, {t}, {",
+            $s,
+            "}\n",
+            "sxtb16 {t}, {v}, ror #8\n",
+            "smlad {",
+            $s,
+            "}, {xo}, {t}, {",
+            $s,
+            "}\n",
+        )
+    };
+}
+
 /// The word loop of [`dot2`] in one `asm!` block: per input word, three post-incremented loads,
 /// six unpacks and four `SMLAD`s, then the loop branch (15 instructions per 8 multiply-accumulates).
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
@@ -108,19 +146,9 @@ fn dot2_words(x: &[u8], w0: &[u8], w1: &[u8], s0: &mut i32, s1: &mut i32) {
     unsafe {
         core::arch::asm!(
             "2:",
-            "ldr {xv}, [{xp}], #4",
-            "ldr {v}, [{p0}], #4",
-            "sxtb16 {xe}, {xv}",
-            "sxtb16 {xo}, {xv}, ror #8",
-            "sxtb16 {t}, {v}",
-            "smlad {s0}, {xe}, {t}, {s0}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s0}, {xo}, {t}, {s0}",
-            "ldr {v}, [{p1}], #4",
-            "sxtb16 {t}, {v}",
-            "smlad {s1}, {xe}, {t}, {s1}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s1}, {xo}, {t}, {s1}",
+            x_word!(),
+            row_word!("p0", "s0"),
+            row_word!("p1", "s1"),
             "subs {n}, {n}, #1",
             "bne 2b",
             xp = inout(reg) x.as_ptr() => _,
@@ -129,7 +157,6 @@ fn dot2_words(x: &[u8], w0: &[u8], w1: &[u8], s0: &mut i32, s1: &mut i32) {
             n = inout(reg) words => _,
             s0 = inout(reg) *s0,
             s1 = inout(reg) *s1,
-            xv = out(reg) _,
             xe = out(reg) _,
             xo = out(reg) _,
             v = out(reg) _,
@@ -155,42 +182,14 @@ fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
         unsafe {
             core::arch::asm!(
                 "2:",
-            "ldr {v}, [{xp}], #4",
-            "sxtb16 {xe}, {v}",
-            "sxtb16 {xo}, {v}, ror #8",
-            "ldr {v}, [{p0}], #4",
-            "sxtb16 {t}, {v}",
-            "smlad {s0}, {xe}, {t}, {s0}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s0}, {xo}, {t}, {s0}",
-            "ldr {v}, [{p1}], #4",
-            "sxtb16 {t}, {v}",
-            "smlad {s1}, {xe}, {t}, {s1}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s1}, {xo}, {t}, {s1}",
-            "ldr {v}, [{p2}], #4",
-            "sxtb16 {t}, {v}",
-            "smlad {s2}, {xe}, {t}, {s2}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s2}, {xo}, {t}, {s2}",
-            "ldr {v}, [{xp}], #4",
-            "sxtb16 {xe}, {v}",
-            "sxtb16 {xo}, {v}, ror #8",
-            "ldr {v}, [{p0}], #4",
-            "sxtb16 {t}, {v}",
-            "smlad {s0}, {xe}, {t}, {s0}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s0}, {xo}, {t}, {s0}",
-            "ldr {v}, [{p1}], #4",
-            "sxtb16 {t}, {v}",
-            "smlad {s1}, {xe}, {t}, {s1}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s1}, {xo}, {t}, {s1}",
-            "ldr {v}, [{p2}], #4",
-            "sxtb16 {t}, {v}",
-            "smlad {s2}, {xe}, {t}, {s2}",
-            "sxtb16 {t}, {v}, ror #8",
-            "smlad {s2}, {xo}, {t}, {s2}",
+                x_word!(),
+                row_word!("p0", "s0"),
+                row_word!("p1", "s1"),
+                row_word!("p2", "s2"),
+                x_word!(),
+                row_word!("p0", "s0"),
+                row_word!("p1", "s1"),
+                row_word!("p2", "s2"),
                 "subs {n}, {n}, #1",
                 "bne 2b",
                 xp = inout(reg) x.as_ptr() => _,
@@ -210,14 +209,7 @@ fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
         }
     }
     if words % 2 == 1 {
-        let at = 4 * (words - 1);
-        let xv = word(&x[at..]);
-        let (xe, xo) = (sxtb16(xv), sxtb16_ror8(xv));
-        for (acc, row) in s.iter_mut().zip(w) {
-            let v = word(&row[at..]);
-            *acc = smlad(xe, sxtb16(v), *acc);
-            *acc = smlad(xo, sxtb16_ror8(v), *acc);
-        }
+        rows_word(x, &w, 4 * (words - 1), s);
     }
 }
 
@@ -227,13 +219,7 @@ fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
 fn dot3_words(x: &[u8], w: [&[u8]; 3], s: &mut [i32; 3]) {
     let words = x.len().min(w[0].len()).min(w[1].len()).min(w[2].len()) / 4;
     for i in 0..words {
-        let xv = word(&x[4 * i..]);
-        let (xe, xo) = (sxtb16(xv), sxtb16_ror8(xv));
-        for (acc, row) in s.iter_mut().zip(w) {
-            let v = word(&row[4 * i..]);
-            *acc = smlad(xe, sxtb16(v), *acc);
-            *acc = smlad(xo, sxtb16_ror8(v), *acc);
-        }
+        rows_word(x, &w, 4 * i, s);
     }
 }
 
@@ -257,18 +243,25 @@ fn dot3(x: &[u8], w: [&[u8]; 3]) -> [i32; 3] {
 #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
 #[inline(always)]
 fn dot2_words(x: &[u8], w0: &[u8], w1: &[u8], s0: &mut i32, s1: &mut i32) {
-    for ((xq, q0), q1) in x
-        .chunks_exact(4)
-        .zip(w0.chunks_exact(4))
-        .zip(w1.chunks_exact(4))
-    {
-        let xv = word(xq);
-        let (xe, xo) = (sxtb16(xv), sxtb16_ror8(xv));
-        let (v0, v1) = (word(q0), word(q1));
-        *s0 = smlad(xe, sxtb16(v0), *s0);
-        *s0 = smlad(xo, sxtb16_ror8(v0), *s0);
-        *s1 = smlad(xe, sxtb16(v1), *s1);
-        *s1 = smlad(xo, sxtb16_ror8(v1), *s1);
+    let words = x.len().min(w0.len()).min(w1.len()) / 4;
+    let mut s = [*s0, *s1];
+    for i in 0..words {
+        rows_word(x, &[w0, w1], 4 * i, &mut s);
+    }
+    [*s0, *s1] = s;
+}
+
+/// One input word (bytes `at .. at + 4` of `x`) against the same word of each row, with the
+/// instructions one at a time: the word loops' plain-Rust form, and the odd last word of
+/// [`dot3_words`]. `at + 4` must not pass the end of `x` or of any row.
+#[inline(always)]
+fn rows_word<const R: usize>(x: &[u8], w: &[&[u8]; R], at: usize, s: &mut [i32; R]) {
+    let xv = word(x.get(at..).unwrap_or(&[]));
+    let (xe, xo) = (sxtb16(xv), sxtb16_ror8(xv));
+    for (acc, row) in s.iter_mut().zip(w) {
+        let v = word(row.get(at..).unwrap_or(&[]));
+        *acc = smlad(xe, sxtb16(v), *acc);
+        *acc = smlad(xo, sxtb16_ror8(v), *acc);
     }
 }
 
