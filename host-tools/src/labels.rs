@@ -539,13 +539,7 @@ pub fn phone_at(segments: &[PhoneSegment], t: f64) -> Phone {
 mod tests {
     use super::*;
 
-    fn tmp(name: &str, text: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("speechface-labels-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join(name);
-        std::fs::write(&p, text).unwrap();
-        p
-    }
+    use crate::test_files::tmp_file as tmp;
 
     fn names(segs: &[PhoneSegment]) -> Vec<&'static str> {
         segs.iter().map(|s| s.phone.name()).collect()

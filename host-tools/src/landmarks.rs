@@ -307,13 +307,7 @@ mod tests {
         assert!(f[0].is_none());
     }
 
-    fn tmp(name: &str, text: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("speechface-lm-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let p = dir.join(name);
-        std::fs::write(&p, text).unwrap();
-        p
-    }
+    use crate::test_files::tmp_file as tmp;
 
     #[test]
     fn dlib_openface_and_36_point_files() {

@@ -38,6 +38,8 @@ pub mod shape;
 #[cfg(feature = "train")]
 pub mod study;
 pub mod synth;
+#[cfg(test)]
+mod test_files;
 #[cfg(feature = "train")]
 pub mod train;
 pub mod visemes;

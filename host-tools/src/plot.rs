@@ -286,8 +286,8 @@ mod tests {
 
     #[test]
     fn loss_curves_and_shape_modes_are_drawn() {
-        let dir = std::env::temp_dir().join(format!("speechface-plot-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         let p = dir.join("loss.png");
         loss_curve(&[(1, 10.0, 12.0), (2, 5.0, 7.0), (3, 3.0, 6.5)], "test", &p).unwrap();
         assert_eq!(png_size(&p), (800, 500));

@@ -717,7 +717,8 @@ mod tests {
     #[test]
     fn prepared_data_round_trips_through_disk() {
         let p = toy();
-        let dir = std::env::temp_dir().join(format!("speechface-prep-{}", std::process::id()));
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
         p.write(&dir).unwrap();
         assert_eq!(Prepared::read(&dir).unwrap(), p);
         std::fs::write(dir.join("data.bin"), b"garbage").unwrap();

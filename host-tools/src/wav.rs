@@ -194,11 +194,7 @@ pub fn write_i16(path: &Path, sample_rate: u32, samples: &[i16]) -> Result<(), E
 mod tests {
     use super::*;
 
-    fn tmp(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("speechface-wav-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        dir.join(name)
-    }
+    use crate::test_files::tmp_path as tmp;
 
     fn write_spec(
         path: &Path,

@@ -12,10 +12,9 @@ fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("speechface-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+/// `name` in the test's own temporary folder (removed when the test ends, passed or failed).
+fn tmp(dir: &tempfile::TempDir, name: &str) -> PathBuf {
+    dir.path().join(name)
 }
 
 fn speechface(args: &[&str]) -> std::process::Output {
@@ -27,8 +26,9 @@ fn speechface(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn features_writes_one_row_per_audio_frame() {
+    let dir = tempfile::tempdir().unwrap();
     let input = fixture("arctic_a0009.wav");
-    let out = tmp("a0009.csv");
+    let out = tmp(&dir, "a0009.csv");
     let run = speechface(&[
         "features",
         input.to_str().unwrap(),
@@ -71,8 +71,9 @@ fn features_writes_one_row_per_audio_frame() {
 
 #[test]
 fn features_honours_the_options() {
+    let dir = tempfile::tempdir().unwrap();
     let input = fixture("arctic_a0009.wav");
-    let out = tmp("a0009_savee.csv");
+    let out = tmp(&dir, "a0009_savee.csv");
     let run = speechface(&[
         "features",
         input.to_str().unwrap(),
@@ -103,13 +104,14 @@ fn features_honours_the_options() {
 
 #[test]
 fn an_unsupported_rate_is_refused_naming_it_and_the_supported_ones() {
-    let input = tmp("odd_rate.wav");
+    let dir = tempfile::tempdir().unwrap();
+    let input = tmp(&dir, "odd_rate.wav");
     wav::write_i16(&input, 12_000, &[0; 4000]).unwrap();
     let run = speechface(&[
         "features",
         input.to_str().unwrap(),
         "--out",
-        tmp("x.csv").to_str().unwrap(),
+        tmp(&dir, "x.csv").to_str().unwrap(),
     ]);
     assert!(!run.status.success());
     let err = String::from_utf8_lossy(&run.stderr);
@@ -128,22 +130,23 @@ fn an_unsupported_rate_is_refused_naming_it_and_the_supported_ones() {
 
 #[test]
 fn bad_inputs_fail_with_a_clear_message() {
+    let dir = tempfile::tempdir().unwrap();
     let missing = speechface(&[
         "features",
         "/no/such.wav",
         "--out",
-        tmp("y.csv").to_str().unwrap(),
+        tmp(&dir, "y.csv").to_str().unwrap(),
     ]);
     assert!(!missing.status.success());
     assert!(String::from_utf8_lossy(&missing.stderr).contains("/no/such.wav"));
 
-    let empty = tmp("empty.wav");
+    let empty = tmp(&dir, "empty.wav");
     wav::write_i16(&empty, 16_000, &[]).unwrap();
     let run = speechface(&[
         "features",
         empty.to_str().unwrap(),
         "--out",
-        tmp("z.csv").to_str().unwrap(),
+        tmp(&dir, "z.csv").to_str().unwrap(),
     ]);
     assert!(!run.status.success());
     assert!(String::from_utf8_lossy(&run.stderr).contains("no audio samples"));
@@ -154,7 +157,7 @@ fn bad_inputs_fail_with_a_clear_message() {
         "--window-ms",
         "300",
         "--out",
-        tmp("w.csv").to_str().unwrap(),
+        tmp(&dir, "w.csv").to_str().unwrap(),
     ]);
     assert!(!long.status.success());
     let err = String::from_utf8_lossy(&long.stderr);

@@ -6,9 +6,38 @@ use std::path::{Path, PathBuf};
 
 use crate::data;
 
-/// Where [`tempdir`] puts `name` (without creating or emptying it).
-pub fn tempdir_path(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("speechface-{name}-{}", std::process::id()))
+/// A temporary folder for one test, removed (with everything in it) when dropped, also when the
+/// test fails. Set `SPEECHFACE_KEEP_TMP=1` to keep it for a look: the folder is
+/// `$TMPDIR/speechface-NAME-PID`. It derefs to its [`Path`].
+#[derive(Debug)]
+pub struct Scratch(PathBuf);
+
+impl Scratch {
+    /// The folder's path.
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        if std::env::var_os("SPEECHFACE_KEEP_TMP").is_none_or(|v| v.is_empty() || v == "0") {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
 }
 
 /// Sizes small enough for the training tests to run in seconds: the tiny preset with text
@@ -24,12 +53,13 @@ pub fn small_sizes() -> speechface_host::train::model::Sizes {
     s
 }
 
-/// A fresh temporary folder for one test.
-pub fn tempdir(name: &str) -> PathBuf {
-    let dir = tempdir_path(name);
+/// A fresh, empty temporary folder for one test, named after `name` and the process (so that
+/// test processes running side by side, as under nextest, do not meet); see [`Scratch`].
+pub fn tempdir(name: &str) -> Scratch {
+    let dir = std::env::temp_dir().join(format!("speechface-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    Scratch(dir)
 }
 
 /// The carphone dlib-68 rows (header and data lines), as in the file.
@@ -201,14 +231,29 @@ pub fn savee_corpus(root: &Path) {
     }
 }
 
-/// The GRID fixture imported and prepared with speaker s2 held out for validation and no test
-/// speakers, in temporary folders named after `name`: returns the prepared folder and its data.
-pub fn prepared_grid(name: &str) -> (PathBuf, speechface_host::prepare::Prepared) {
+/// The GRID fixture ([`grid_corpus`]) imported and prepared, with speaker s2 held out for
+/// validation and no test speakers.
+pub struct PreparedGrid {
+    /// The prepared folder (`speechface corpus prepare` output).
+    pub prep: PathBuf,
+    /// The GRID-layout source folder it was imported from.
+    pub src: PathBuf,
+    /// The prepared data, as `prepare` returned it.
+    pub prepared: speechface_host::prepare::Prepared,
+    /// Owns `src`, the imported corpus and `prep`; they go when this does.
+    _root: Scratch,
+}
+
+/// Builds a [`PreparedGrid`] in a temporary folder named after `name`.
+pub fn prepared_grid(name: &str) -> PreparedGrid {
     use speechface_host::corpus::import::{Format, ImportOptions, import};
     use speechface_host::prepare::{PrepareOptions, prepare};
-    let src = tempdir(&format!("{name}-src"));
+    let root = tempdir(name);
+    let [src, corpus, prep] = ["src", "corpus", "prep"].map(|d| root.join(d));
+    for d in [&src, &corpus, &prep] {
+        std::fs::create_dir_all(d).unwrap();
+    }
     grid_corpus(&src);
-    let corpus = tempdir(&format!("{name}-corpus"));
     import(
         &src,
         Format::Grid,
@@ -216,12 +261,16 @@ pub fn prepared_grid(name: &str) -> (PathBuf, speechface_host::prepare::Prepared
         &corpus,
     )
     .unwrap();
-    let out = tempdir(&format!("{name}-prep"));
     let opts = PrepareOptions {
         val_speakers: Some(1),
         test_speakers: Some(0),
         ..Default::default()
     };
-    let prepared = prepare(&corpus, &out, &opts).unwrap();
-    (out, prepared)
+    let prepared = prepare(&corpus, &prep, &opts).unwrap();
+    PreparedGrid {
+        prep,
+        src,
+        prepared,
+        _root: root,
+    }
 }

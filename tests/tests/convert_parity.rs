@@ -13,9 +13,9 @@ use speechface_tests::fixtures::{self, tempdir};
 
 #[test]
 fn trained_models_convert_and_keep_parity_in_every_mode() {
-    let (prep, _) = fixtures::prepared_grid("parity");
-    let src = fixtures::tempdir_path("parity-src");
-    let p = Prepared::read(&prep).unwrap();
+    let grid = fixtures::prepared_grid("parity");
+    let (prep, src) = (&grid.prep, &grid.src);
+    let p = Prepared::read(prep).unwrap();
     for (arch, want) in [
         (TrainArch::Multimodal, Arch::Multimodal),
         (TrainArch::Speech, Arch::Speech),
@@ -29,7 +29,7 @@ fn trained_models_convert_and_keep_parity_in_every_mode() {
         o.learning_rate = 3e-3;
         o.seed = 9;
         o.device = DeviceChoice::Flex;
-        train(&prep, &run, &o, false, false).unwrap();
+        train(prep, &run, &o, false, false).unwrap();
 
         let reference = BurnReference::load(&run).unwrap();
         let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();

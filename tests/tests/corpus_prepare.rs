@@ -7,10 +7,11 @@ use speechface_tests::fixtures::{self, tempdir};
 
 #[test]
 fn grid_fixture_prepares_with_a_speaker_split() {
-    let (out, p) = fixtures::prepared_grid("prep-grid");
+    let grid = fixtures::prepared_grid("prep-grid");
+    let (out, p) = (&grid.prep, &grid.prepared);
     assert_eq!(
-        p,
-        Prepared::read(&out).unwrap(),
+        *p,
+        Prepared::read(out).unwrap(),
         "what is written is what was computed"
     );
 

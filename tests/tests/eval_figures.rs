@@ -6,10 +6,11 @@ use speechface_tests::fixtures;
 
 #[test]
 fn perfect_and_offset_predictions_give_their_figures() {
-    let (_, p) = fixtures::prepared_grid("eval");
+    let grid = fixtures::prepared_grid("eval");
+    let p = &grid.prepared;
     let k = p.pipeline.shape.k();
 
-    let perfect = evaluate(&p, Part::Val, |s| truth_windows(&p, s));
+    let perfect = evaluate(p, Part::Val, |s| truth_windows(p, s));
     assert_eq!(perfect.frames, 60);
     assert!(perfect.pca_mse < 1e-9, "{}", perfect.pca_mse);
     // What remains is the shape model's truncation: small, not zero.
@@ -24,8 +25,8 @@ fn perfect_and_offset_predictions_give_their_figures() {
     // Every parameter off by δ: PCA MSE δ²; shape MSE grows by δ²·k/36 (orthonormal basis,
     // truncation residual orthogonal to it).
     let delta = 0.5f32;
-    let off = evaluate(&p, Part::Val, |s| {
-        truth_windows(&p, s).iter().map(|x| x + delta).collect()
+    let off = evaluate(p, Part::Val, |s| {
+        truth_windows(p, s).iter().map(|x| x + delta).collect()
     });
     let d2 = f64::from(delta * delta);
     assert!((off.pca_mse - d2).abs() < 1e-6, "{}", off.pca_mse);
@@ -40,8 +41,8 @@ fn perfect_and_offset_predictions_give_their_figures() {
     // Windows that disagree are averaged: a window centred on frame c predicting c + 1 too
     // high by 1 and the others exact moves each frame by 1/(number of windows covering it).
     let kv = p.pipeline.windows.output;
-    let skew = evaluate(&p, Part::Val, |s| {
-        let mut w = truth_windows(&p, s);
+    let skew = evaluate(p, Part::Val, |s| {
+        let mut w = truth_windows(p, s);
         for i in 0..s.len() {
             for j in 0..k {
                 w[i * kv * k + (kv / 2 + 1) * k + j] += 1.0;

@@ -1,7 +1,7 @@
-//! ONNX import (feature `onnx`): PyTorch exports in `tests/data/onnx/` (made by
-//! `export_torch.py` there) import to the weights PyTorch ran, tract reproduces PyTorch's own
-//! outputs, the converted runtime model keeps parity with tract, and unmappable graphs are
-//! refused by name.
+//! ONNX import (feature `onnx`): PyTorch and Keras (tf2onnx, channels last) exports in
+//! `tests/data/onnx/` (made by `export_torch.py` and `export_keras.py` there) import to the
+//! weights their framework ran, tract reproduces the framework's own outputs, the converted
+//! runtime model keeps parity with tract, and unmappable graphs are refused by name.
 #![cfg(feature = "onnx")]
 
 use speechface::model::{Arch, Model};
@@ -54,15 +54,17 @@ fn hot(onehot: &[f32]) -> Vec<u8> {
 }
 
 #[test]
-fn pytorch_exports_import_to_the_network_pytorch_ran() {
-    for name in [
-        "multimodal_torch",
-        "multimodal_matmul_torch",
-        "tiny_preset_torch",
+fn pytorch_and_keras_exports_import_to_the_network_their_framework_ran() {
+    for (name, arch) in [
+        ("multimodal_torch", Arch::Multimodal),
+        ("multimodal_matmul_torch", Arch::Multimodal),
+        ("tiny_preset_torch", Arch::Multimodal),
+        ("multimodal_keras", Arch::Multimodal),
+        ("speech_keras_permute", Arch::Speech),
     ] {
         let path = data(&format!("onnx/{name}.onnx"));
         let net = import(&path, 40).unwrap();
-        assert_eq!(net.arch, Arch::Multimodal, "{name}");
+        assert_eq!(net.arch, arch, "{name}");
         assert_eq!(net.conv.len(), 2);
         assert_eq!(net.output.outputs, 90);
         // `speechface convert NET.onnx` goes through the same importer.
@@ -71,6 +73,7 @@ fn pytorch_exports_import_to_the_network_pytorch_ran() {
         assert!(provenance.contains(&format!("{name}.onnx")), "{provenance}");
         let tract = TractModel::load(&path, 40).unwrap();
         let io = io(name);
+        assert_eq!(io.pca.len(), 2, "{name}");
         for ((ph, mf), want) in io.phonemes.iter().zip(&io.mfsc).zip(&io.pca) {
             let ours = net.forward(&hot(ph), mf);
             let theirs = tract.run(ph, mf).unwrap();
@@ -96,13 +99,24 @@ fn unmappable_graphs_are_refused_by_name() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("not a readable ONNX file"), "{e}");
+    // The axis the convolution slides along must be the pipeline's bands, in either layout.
+    for name in ["multimodal_keras", "multimodal_torch"] {
+        let e = import(&data(&format!("onnx/{name}.onnx")), 24)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("24 bands") && e.contains(&format!("{name}.onnx")),
+            "{e}"
+        );
+    }
 }
 
 #[test]
 fn converted_onnx_models_keep_parity_with_tract() {
     // The fixture pipeline has the exports' windows (28/11/5), 40 bands and k = 18.
-    let (prep, _) = fixtures::prepared_grid("onnx");
-    let p = Prepared::read(&prep).unwrap();
+    let grid = fixtures::prepared_grid("onnx");
+    let prep = &grid.prep;
+    let p = Prepared::read(prep).unwrap();
     assert_eq!(p.pipeline.shape.k(), 18);
     let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();
     let meta = Meta {
@@ -110,7 +124,12 @@ fn converted_onnx_models_keep_parity_with_tract() {
         provenance: "tests/data/onnx".into(),
     };
     let samples = parity::samples_of(&p);
-    for name in ["multimodal_torch", "multimodal_matmul_torch"] {
+    for name in [
+        "multimodal_torch",
+        "multimodal_matmul_torch",
+        "multimodal_keras",
+        "speech_keras_permute",
+    ] {
         let tract = TractModel::load(&data(&format!("onnx/{name}.onnx")), 40).unwrap();
         let cal = Calibration::Prepared {
             prepared: &p,

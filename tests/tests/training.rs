@@ -18,15 +18,12 @@ fn exclusive() -> std::sync::MutexGuard<'static, ()> {
     BURN_RNG.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-fn fixture(name: &str) -> std::path::PathBuf {
-    fixtures::prepared_grid(name).0
-}
-
 #[test]
 fn gradients_reach_both_branches_of_the_multimodal_net() {
     let _turn = exclusive();
-    let prep = fixture("grad");
-    let p = Prepared::read(&prep).unwrap();
+    let grid = fixtures::prepared_grid("grad");
+    let prep = &grid.prep;
+    let p = Prepared::read(prep).unwrap();
     let config = model_config(&p, Arch::Multimodal, fixtures::small_sizes()).unwrap();
     let device = Device::flex().autodiff();
     device.seed(3);
@@ -74,9 +71,10 @@ fn opts(arch: Arch, epochs: usize) -> TrainOptions {
 #[test]
 fn a_tiny_model_overfits_a_tiny_corpus() {
     let _turn = exclusive();
-    let prep = fixture("overfit");
+    let grid = fixtures::prepared_grid("overfit");
+    let prep = &grid.prep;
     let run = tempdir("overfit-run");
-    let s = train(&prep, &run, &opts(Arch::Multimodal, 200), false, false).unwrap();
+    let s = train(prep, &run, &opts(Arch::Multimodal, 200), false, false).unwrap();
     let first = s.log[0].train_mse;
     let last = s.log.last().unwrap().train_mse;
     assert!(last < 0.1 * first, "training MSE {first} → {last}");
@@ -96,21 +94,22 @@ fn a_tiny_model_overfits_a_tiny_corpus() {
 #[test]
 fn checkpoints_reload_to_identical_outputs_and_runs_reproduce_and_resume() {
     let _turn = exclusive();
-    let prep = fixture("reload");
-    let p = Prepared::read(&prep).unwrap();
+    let grid = fixtures::prepared_grid("reload");
+    let prep = &grid.prep;
+    let p = Prepared::read(prep).unwrap();
     let a = tempdir("reload-a");
     let b = tempdir("reload-b");
     let c = tempdir("reload-c");
-    let sa = train(&prep, &a, &opts(Arch::Speech, 3), false, false).unwrap();
-    let sb = train(&prep, &b, &opts(Arch::Speech, 3), false, false).unwrap();
+    let sa = train(prep, &a, &opts(Arch::Speech, 3), false, false).unwrap();
+    let sb = train(prep, &b, &opts(Arch::Speech, 3), false, false).unwrap();
     assert_eq!(
         sa.log.iter().map(|e| e.train_mse).collect::<Vec<_>>(),
         sb.log.iter().map(|e| e.train_mse).collect::<Vec<_>>(),
         "same seed, same run"
     );
     // 2 epochs, then resume to 3: the same as 3 in one go.
-    train(&prep, &c, &opts(Arch::Speech, 2), false, false).unwrap();
-    let sc = train(&prep, &c, &opts(Arch::Speech, 3), true, false).unwrap();
+    train(prep, &c, &opts(Arch::Speech, 2), false, false).unwrap();
+    let sc = train(prep, &c, &opts(Arch::Speech, 3), true, false).unwrap();
     assert_eq!(sc.log.len(), 3);
     assert_eq!(
         sc.log.iter().map(|e| e.val_mse).collect::<Vec<_>>(),
