@@ -719,10 +719,10 @@ mod tests {
         let p = toy();
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path();
-        p.write(&dir).unwrap();
-        assert_eq!(Prepared::read(&dir).unwrap(), p);
+        p.write(dir).unwrap();
+        assert_eq!(Prepared::read(dir).unwrap(), p);
         std::fs::write(dir.join("data.bin"), b"garbage").unwrap();
-        let e = Prepared::read(&dir).unwrap_err().to_string();
+        let e = Prepared::read(dir).unwrap_err().to_string();
         assert!(
             e.contains("data.bin") && e.contains("prepare the corpus again"),
             "{e}"
