@@ -6,11 +6,15 @@
 //! multiply-accumulate; 1.58 with the loop branch, taken once per two words). The last one or
 //! two rows of a layer go one or two at a time.
 //!
-//! This is the one module of the crate with `unsafe` code, all of it `asm!`: the three
+//! On x86-64, [`x86`] runs the portable row loop compiled for AVX2 or AVX-512 when the processor
+//! has them.
+//!
+//! This is the one module of the crate with `unsafe` code: on Arm all of it `asm!`, the three
 //! instructions as single-instruction statements with no memory access, and the inner word loops
 //! of the two- and three-row dot products, which read only the slices they are given. Each block
 //! has its `// SAFETY:` comment, and all of it is built only for `target_arch = "arm"` with the
-//! `dsp` feature. Elsewhere the same functions are written out in plain Rust ([`sxtb16`],
+//! `dsp` feature; on x86-64, the calls of the AVX2- and AVX-512-compiled loops after run-time
+//! detection. Elsewhere the same functions are written out in plain Rust ([`sxtb16`],
 //! [`smlad`]), so the kernel's structure is tested on any host against [`super::reference`]; on
 //! the device the firmware example checks the instructions themselves against the reference, and
 //! its whole log against the host's, bit for bit. `SMLAD`'s additions wrap (they only set the Q
@@ -326,6 +330,87 @@ pub fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     }
 }
 
+/// x86-64: [`super::fast`]'s plain-Rust row loop compiled twice more, with AVX2 and with AVX-512
+/// (BW) enabled, and the widest the processor runs chosen at run time. The compiler turns the
+/// loop's 32 independent lanes into sign extensions and multiply-adds (`PMADDWD`) of 128 bits in
+/// the baseline (SSE2) build, 256 bits with AVX2, 512 bits with AVX-512: 8, 16 or 32
+/// multiply-accumulates per instruction. The same Rust source with integer arithmetic: the same
+/// bits as [`super::reference`] whichever runs.
+#[cfg(target_arch = "x86_64")]
+pub mod x86 {
+    cpufeatures::new!(avx2_cpuid, "avx2");
+    cpufeatures::new!(avx512_cpuid, "avx512bw");
+
+    /// An instruction set the x86-64 int8 kernels can be run with.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Tier {
+        /// SSE2, which every x86-64 processor has (the build's own code).
+        Baseline,
+        /// AVX2 (256-bit integer vectors).
+        Avx2,
+        /// AVX-512 with byte and word instructions (512-bit integer vectors).
+        Avx512,
+    }
+
+    impl Tier {
+        /// Every tier, narrowest first.
+        pub const ALL: [Tier; 3] = [Tier::Baseline, Tier::Avx2, Tier::Avx512];
+
+        /// Whether this processor and its operating system run the tier's instructions
+        /// (`CPUID`, and the vector state the OS saves, from `XGETBV`; read once).
+        pub fn available(self) -> bool {
+            match self {
+                Tier::Baseline => true,
+                Tier::Avx2 => avx2_cpuid::get(),
+                Tier::Avx512 => avx512_cpuid::get(),
+            }
+        }
+
+        /// The widest tier available: what [`rows_i8`] uses.
+        pub fn best() -> Tier {
+            if Tier::Avx512.available() {
+                Tier::Avx512
+            } else if Tier::Avx2.available() {
+                Tier::Avx2
+            } else {
+                Tier::Baseline
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2")]
+    fn rows_avx2(x: &[i8], w: &[u8], out: &mut [i32]) {
+        super::super::fast::rows_portable(x, w, out);
+    }
+
+    #[target_feature(enable = "avx512bw")]
+    fn rows_avx512(x: &[i8], w: &[u8], out: &mut [i32]) {
+        super::super::fast::rows_portable(x, w, out);
+    }
+
+    /// `out[r] = x · w[r]` for each row, with `tier`'s instructions; `false` (and nothing
+    /// computed) when the processor lacks them.
+    #[allow(unsafe_code)]
+    pub fn rows_i8_with(tier: Tier, x: &[i8], w: &[u8], out: &mut [i32]) -> bool {
+        match tier {
+            Tier::Baseline => super::super::fast::rows_portable(x, w, out),
+            // SAFETY: `rows_avx2` is safe Rust whose one requirement is a processor that runs
+            // AVX2, which `available` has just confirmed.
+            Tier::Avx2 if tier.available() => unsafe { rows_avx2(x, w, out) },
+            // SAFETY: as above, for AVX-512 BW.
+            Tier::Avx512 if tier.available() => unsafe { rows_avx512(x, w, out) },
+            _ => return false,
+        }
+        true
+    }
+
+    /// `out[r] = x · w[r]` for each row, with the widest instructions the processor runs.
+    #[inline]
+    pub fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
+        rows_i8_with(Tier::best(), x, w, out);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -367,13 +452,36 @@ mod tests {
             super::super::reference::dense_i8(&x, &w, &mut a);
             rows_i8(&x, &w, &mut b);
             assert_eq!(a, b, "{n}×{rows}");
+            // Each x86-64 tier this processor runs (the tiers run are printed).
+            #[cfg(target_arch = "x86_64")]
+            for tier in x86::Tier::ALL {
+                let mut c = vec![7i32; rows];
+                if x86::rows_i8_with(tier, &x, &w, &mut c) {
+                    assert_eq!(a, c, "{n}×{rows} {tier:?}");
+                    let ext = (vec![-128i8; n], vec![0x80u8; n * rows]);
+                    x86::rows_i8_with(tier, &ext.0, &ext.1, &mut c);
+                    assert!(c.iter().all(|&v| v == 16_384 * n as i32), "{tier:?}");
+                }
+            }
             // −128 appears in activations' bytes here too: products up to 2¹⁴.
             let x = vec![-128i8; n];
             let w = vec![0x80u8; n * rows];
             rows_i8(&x, &w, &mut b);
             assert!(b.iter().all(|&v| v == 16_384 * n as i32));
         }
+        #[cfg(target_arch = "x86_64")]
+        std::eprintln!(
+            "x86-64 tiers checked: {:?}",
+            x86::Tier::ALL.map(|t| (t, t.available()))
+        );
         // Short weights: rows that are missing are left alone, never read out of bounds.
+        #[cfg(target_arch = "x86_64")]
+        for tier in x86::Tier::ALL {
+            let mut out = [9i32; 3];
+            if x86::rows_i8_with(tier, &[1, 2], &[1, 1, 1, 1], &mut out) {
+                assert_eq!(out, [3, 3, 9], "{tier:?}");
+            }
+        }
         let mut out = [9i32; 3];
         rows_i8(&[1, 2], &[1, 1, 1, 1], &mut out);
         assert_eq!(out, [3, 3, 9]);

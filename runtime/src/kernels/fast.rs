@@ -40,12 +40,21 @@ pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
 }
 
 /// `out[r] = x · w[r]` for each row: three rows per pass with the DSP instructions on Armv7E-M
-/// (feature `dsp`), one [`dot_i8`] per row elsewhere.
+/// (feature `dsp`), [`rows_portable`] compiled for AVX2 on x86-64 processors that have it
+/// ([`super::dsp::x86`]), [`rows_portable`] elsewhere.
 #[inline(always)]
 fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     #[cfg(all(target_arch = "arm", feature = "dsp"))]
     super::dsp::rows_i8(x, w, out);
-    #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+    #[cfg(target_arch = "x86_64")]
+    super::dsp::x86::rows_i8(x, w, out);
+    #[cfg(not(any(all(target_arch = "arm", feature = "dsp"), target_arch = "x86_64")))]
+    rows_portable(x, w, out);
+}
+
+/// One [`dot_i8`] per row: the portable row loop.
+#[inline(always)]
+pub fn rows_portable(x: &[i8], w: &[u8], out: &mut [i32]) {
     for (acc, row) in out.iter_mut().zip(w.chunks_exact(x.len().max(1))) {
         *acc = dot_i8(x, row);
     }
