@@ -141,17 +141,30 @@ fn i8_params<'a>(p: &Params<'a>) -> I8Layer<'a> {
 fn activate_i8(l: &I8Layer<'_>, acc: &[i32], channels: usize, out: &mut [i8]) {
     let channels = channels.max(1);
     let n = acc.len().min(out.len());
-    // Channel by channel (outputs are `[position][channel]`): each channel's bias and
-    // requantiser are read from flash once.
-    for o in 0..channels.min(n) {
-        let (bias, r) = (i32_at(l.bias, o), requantizer(l.requant, o));
+    let (acc, out) = (&acc[..n], &mut out[..n]);
+    // The loader checks that the table has 256 entries; any other length gives zeros.
+    let Ok(table) = <&[u8; 256]>::try_from(l.table) else {
+        out.fill(0);
+        return;
+    };
+    if channels >= n {
+        // A dense layer: one output per channel.
+        for (o, (y, &a)) in out.iter_mut().zip(acc).enumerate() {
+            let r = requantizer(l.requant, o).prepared();
+            let pre = r.apply(a.wrapping_add(i32_at(l.bias, o)));
+            // `pre + 128` is in 1..=255: a `u8` index, no bounds check.
+            *y = table[usize::from((pre as u8).wrapping_add(128))] as i8;
+        }
+        return;
+    }
+    // Outputs `[position][channel]`: channel by channel, each channel's bias and requantiser
+    // read from flash once.
+    for o in 0..channels {
+        let (bias, r) = (i32_at(l.bias, o), requantizer(l.requant, o).prepared());
         let mut i = o;
-        while i < n {
-            let pre = r.apply(acc[i].wrapping_add(bias));
-            out[i] = l
-                .table
-                .get((i32::from(pre) + 128) as usize)
-                .map_or(0, |&t| t as i8);
+        while let (Some(&a), Some(y)) = (acc.get(i), out.get_mut(i)) {
+            let pre = r.apply(a.wrapping_add(bias));
+            *y = table[usize::from((pre as u8).wrapping_add(128))] as i8;
             i += channels;
         }
     }

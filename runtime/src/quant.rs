@@ -83,6 +83,47 @@ impl Requantizer {
     }
 }
 
+impl Requantizer {
+    /// This requantiser with its rounding constant and shift worked out once, for applying to
+    /// many accumulators; same results as [`apply`](Self::apply).
+    #[inline(always)]
+    pub fn prepared(&self) -> PreparedRequantizer {
+        let shift = u32::from(self.shift.clamp(Self::MIN_SHIFT, Self::MAX_SHIFT));
+        PreparedRequantizer {
+            multiplier: self.multiplier,
+            round: 1i64 << (shift - 1),
+            shift,
+        }
+    }
+}
+
+/// A [`Requantizer`] ready to apply: the same arithmetic, `⌊(acc · m + 2^(s−1)) / 2^s⌋`
+/// saturated to `[−127, 127]`, with `2^(s−1)` precomputed, and for shifts of 32 or more (every requantiser whose factor is below 1/2, which is all of them in trained models)
+/// the division split into taking the high word of the 64-bit sum and an `i32` shift by
+/// `s − 32`: exact, since `⌊v / 2^s⌋ = ⌊⌊v / 2^32⌋ / 2^(s−32)⌋`. On a Cortex-M4 that is one
+/// `SMLAL` (the product added to the constant in 64 bits), one `ASR` and the saturation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PreparedRequantizer {
+    multiplier: i32,
+    round: i64,
+    shift: u32,
+}
+
+impl PreparedRequantizer {
+    /// [`Requantizer::apply`], bit for bit.
+    #[inline(always)]
+    pub fn apply(&self, acc: i32) -> i8 {
+        let p = i64::from(acc) * i64::from(self.multiplier) + self.round;
+        if self.shift >= 32 {
+            // |p| < 2^62 + 2^61, so the high word is within i32.
+            let hi = (p >> 32) as i32;
+            (hi >> (self.shift - 32)).clamp(-Q_MAX, Q_MAX) as i8
+        } else {
+            (p >> self.shift).clamp(-i64::from(Q_MAX), i64::from(Q_MAX)) as i8
+        }
+    }
+}
+
 /// Quantises `x` at `1 / inv_scale`: `⌊x · inv_scale + ½⌋` (round half up, as
 /// [`Requantizer::apply`]), saturated to `[−127, 127]`; NaN gives 0.
 #[inline]
@@ -98,6 +139,43 @@ pub fn quantize(x: f32, inv_scale: f32) -> i8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn prepared_requantizers_equal_apply_bit_for_bit() {
+        let mut x = 0x9E37_79B9u32;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x
+        };
+        let accs = [
+            0,
+            1,
+            -1,
+            i32::MAX,
+            i32::MIN,
+            i32::MIN + 1,
+            1 << 30,
+            -(1 << 30),
+        ];
+        for shift in 0..=64u8 {
+            for m in [0, 1, 2, 3, 0x4000_0000, i32::MAX, 12_345_678] {
+                let r = Requantizer {
+                    multiplier: m,
+                    shift,
+                };
+                let p = r.prepared();
+                for &a in &accs {
+                    assert_eq!(p.apply(a), r.apply(a), "{m} >> {shift} on {a}");
+                }
+                for _ in 0..200 {
+                    let a = next() as i32 >> (next() % 31);
+                    assert_eq!(p.apply(a), r.apply(a), "{m} >> {shift} on {a}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn rounding_is_half_up_and_saturates() {
