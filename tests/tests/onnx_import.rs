@@ -112,6 +112,33 @@ fn unmappable_graphs_are_refused_by_name() {
 }
 
 #[test]
+fn damaged_files_give_errors_never_panics() {
+    // Bytes changed all over each file: graphs that no longer parse, attributes and shapes that
+    // no longer fit, weights that are garbage. Whatever the importer makes of them, it returns.
+    let dir = fixtures::tempdir("onnx-damaged");
+    for name in [
+        "multimodal_keras",
+        "multimodal_torch",
+        "speech_keras_permute",
+    ] {
+        let bytes = std::fs::read(data(&format!("onnx/{name}.onnx"))).unwrap();
+        let path = dir.join(format!("{name}.onnx"));
+        let (mut refused, step) = (0, (bytes.len() / 97).max(1));
+        for i in 0..97 {
+            let mut b = bytes.clone();
+            let at = (i * step + i * 13) % b.len();
+            b[at] ^= 0x5A;
+            b.truncate(b.len() - (i % 3) * at / 4);
+            std::fs::write(&path, &b).unwrap();
+            if import(&path, 40).is_err() {
+                refused += 1;
+            }
+        }
+        assert!(refused > 0, "{name}: some damage must be refused");
+    }
+}
+
+#[test]
 fn converted_onnx_models_keep_parity_with_tract() {
     // The fixture pipeline has the exports' windows (28/11/5), 40 bands and k = 18.
     let grid = fixtures::prepared_grid("onnx");

@@ -613,7 +613,7 @@ impl<'a> Graph<'a> {
                                 ),
                             ));
                         }
-                        if b.position_major {
+                        if b.position_major && d.inputs > 0 {
                             // Keras flattened [length][filters]; the network reads [filters][length].
                             d.w = to_channel_major(&d.w, d.outputs, length, c.filters);
                         }
@@ -687,10 +687,13 @@ impl<'a> Graph<'a> {
                 "Transpose" => {
                     let perm = attr_ints(n, "perm");
                     let axes = self.followed(n, &mut b)?;
+                    // A permutation of 0..rank that keeps the batch first.
                     let moved = perm.as_ref().and_then(|p| {
                         let at = positions(p, axes.len())?;
-                        (at.len() == axes.len() && p[0] == 0)
-                            .then(|| p.iter().map(|&i| axes[i as usize]).collect::<Vec<_>>())
+                        let valid = at.len() == axes.len()
+                            && p.first() == Some(&0)
+                            && p.iter().all(|&i| i >= 0);
+                        valid.then(|| p.iter().map(|&i| axes[i as usize]).collect::<Vec<_>>())
                     });
                     let Some(moved) = moved else {
                         return Err(err(
