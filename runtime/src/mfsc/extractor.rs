@@ -359,20 +359,44 @@ impl<const N: usize> Mfsc<N> {
             return;
         };
         // Bins 1 … N/2 − 1, then the Nyquist bin, packed by microfft into bin 0's imaginary part.
-        #[inline(always)]
-        fn add(energies: &mut [f32], bands: usize, seg: u8, w: f32, power: f32) {
-            if seg == NO_SEGMENT {
-                return;
-            }
-            let seg = usize::from(seg);
-            // Segment 0 has no lower band (`0 − 1` wraps out of range).
-            if let Some(e) = energies.get_mut(seg.wrapping_sub(1)) {
-                *e += (1.0 - w) * power;
-            }
-            if seg < bands {
-                if let Some(e) = energies.get_mut(seg) {
-                    *e += w * power;
+        // Segments only grow with the bin, so two running sums hold the two bands the current
+        // segment feeds: `down` for band `cur − 1` (weights `1 − w`, its falling edge) and `up`
+        // for band `cur` (weights `w`, its rising edge). Each band's terms are added in bin
+        // order starting from 0, exactly as accumulating into `energies` would: the same bits.
+        /// Running sums of the bands the current segment `cur` feeds.
+        struct Sums {
+            cur: usize,
+            down: f32,
+            up: f32,
+        }
+        impl Sums {
+            /// Band `cur − 1` is complete, and band `cur` too unless `next` follows `cur`.
+            #[inline(always)]
+            fn close(&mut self, energies: &mut [f32], bands: usize, next: usize) {
+                if let Some(e) = self.cur.checked_sub(1).and_then(|b| energies.get_mut(b)) {
+                    *e = self.down;
                 }
+                if next == self.cur + 1 {
+                    self.down = self.up;
+                } else {
+                    if let Some(e) = energies.get_mut(self.cur).filter(|_| self.cur < bands) {
+                        *e = self.up;
+                    }
+                    self.down = 0.0;
+                }
+                self.up = 0.0;
+                self.cur = next;
+            }
+            #[inline(always)]
+            fn add(&mut self, energies: &mut [f32], bands: usize, seg: u8, w: f32, p: f32) {
+                if seg == NO_SEGMENT {
+                    return;
+                }
+                if usize::from(seg) != self.cur {
+                    self.close(energies, bands, usize::from(seg));
+                }
+                self.up += w * p;
+                self.down += (1.0 - w) * p;
             }
         }
         let nyquist = spectrum.first().map_or(0.0, |c| c.im);
@@ -382,12 +406,19 @@ impl<const N: usize> Mfsc<N> {
             self.rise.get(1..half).unwrap_or(&[]),
         );
         let interior = spectrum.get(1..half).unwrap_or(&[]);
+        let mut sums = Sums {
+            cur: 0,
+            down: 0.0,
+            up: 0.0,
+        };
         for ((c, &seg), &w) in interior.iter().zip(segment).zip(rise) {
-            add(energies, bands, seg, w, c.re * c.re + c.im * c.im);
+            sums.add(energies, bands, seg, w, c.re * c.re + c.im * c.im);
         }
         if let (Some(&seg), Some(&w)) = (self.segment.get(half), self.rise.get(half)) {
-            add(energies, bands, seg, w, nyquist * nyquist);
+            sums.add(energies, bands, seg, w, nyquist * nyquist);
         }
+        // The last segment's two bands (`close` to a segment that follows none).
+        sums.close(energies, bands, usize::MAX);
         for e in energies.iter_mut().take(bands) {
             *e = libm::logf(if *e > ENERGY_FLOOR { *e } else { ENERGY_FLOOR });
         }
