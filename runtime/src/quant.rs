@@ -98,10 +98,12 @@ impl Requantizer {
 }
 
 /// A [`Requantizer`] ready to apply: the same arithmetic, `⌊(acc · m + 2^(s−1)) / 2^s⌋`
-/// saturated to `[−127, 127]`, with `2^(s−1)` precomputed, and for shifts of 32 or more (every requantiser whose factor is below 1/2, which is all of them in trained models)
-/// the division split into taking the high word of the 64-bit sum and an `i32` shift by
-/// `s − 32`: exact, since `⌊v / 2^s⌋ = ⌊⌊v / 2^32⌋ / 2^(s−32)⌋`. On a Cortex-M4 that is one
-/// `SMLAL` (the product added to the constant in 64 bits), one `ASR` and the saturation.
+/// saturated to `[−127, 127]`, with `2^(s−1)` precomputed. For shifts of 32 or more (factors
+/// below about 1/2: the usual case, since a layer's input and weight scales are small next to
+/// its pre-activation scale) the division is split into taking the high word of the 64-bit sum
+/// and an `i32` shift by `s − 32`, exact since `⌊v / 2^s⌋ = ⌊⌊v / 2^32⌋ / 2^(s−32)⌋`: on a
+/// Cortex-M4, one `SMLAL` (the product added to the constant in 64 bits), one `ASR` and the
+/// saturation. Smaller shifts take the 64-bit path of [`Requantizer::apply`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PreparedRequantizer {
     multiplier: i32,
