@@ -148,10 +148,19 @@ fn activate_i8(l: &I8Layer<'_>, acc: &[i32], channels: usize, out: &mut [i8]) {
         return;
     };
     if channels >= n {
-        // A dense layer: one output per channel.
-        for (o, (y, &a)) in out.iter_mut().zip(acc).enumerate() {
-            let r = requantizer(l.requant, o).prepared();
-            let pre = r.apply(a.wrapping_add(i32_at(l.bias, o)));
+        // A dense layer: one output per channel, its parameters read in order.
+        let params = l.requant.chunks_exact(5).zip(l.bias.chunks_exact(4));
+        for ((y, &a), (req, bias)) in out.iter_mut().zip(acc).zip(params) {
+            let (&[m0, m1, m2, m3, shift], &[b0, b1, b2, b3]) = (req, bias) else {
+                continue;
+            };
+            let r = crate::quant::Requantizer {
+                multiplier: i32::from_le_bytes([m0, m1, m2, m3]),
+                shift,
+            };
+            let pre = r
+                .prepared()
+                .apply(a.wrapping_add(i32::from_le_bytes([b0, b1, b2, b3])));
             // `pre + 128` is in 1..=255: a `u8` index, no bounds check.
             *y = table[usize::from((pre as u8).wrapping_add(128))] as i8;
         }
@@ -200,9 +209,10 @@ fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize,
 
 /// `[rows][cols]` → `[cols][rows]`.
 fn transpose<T: Copy>(x: &[T], rows: usize, cols: usize, out: &mut [T]) {
-    for (r, row) in x.chunks_exact(cols.max(1)).take(rows).enumerate() {
-        for (c, &v) in row.iter().enumerate() {
-            if let Some(o) = out.get_mut(c * rows + r) {
+    // Output row by output row: each is one column of `x`, read with a stride.
+    for (c, dst) in out.chunks_exact_mut(rows.max(1)).take(cols).enumerate() {
+        for (o, row) in dst.iter_mut().zip(x.chunks_exact(cols.max(1))) {
+            if let Some(&v) = row.get(c) {
                 *o = v;
             }
         }

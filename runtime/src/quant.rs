@@ -91,7 +91,12 @@ impl Requantizer {
         let shift = u32::from(self.shift.clamp(Self::MIN_SHIFT, Self::MAX_SHIFT));
         PreparedRequantizer {
             multiplier: self.multiplier,
-            round: 1i64 << (shift - 1),
+            // 2^(s−1); above 32 as a 32-bit shift of the high word (cheaper on 32-bit cores).
+            round: if shift > 32 {
+                i64::from(1i32 << (shift - 33)) << 32
+            } else {
+                1i64 << (shift - 1)
+            },
             shift,
         }
     }
