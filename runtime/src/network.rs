@@ -12,7 +12,7 @@
 
 use crate::Error;
 use crate::kernels::{f32_at, fast, i32_at};
-use crate::model::{Dense, Model, Params, Precision, requantizer};
+use crate::model::{Dense, Model, Params, Precision, requantizer, stored_requantizer};
 use crate::phones::PHONE_COUNT;
 
 /// Words (`u32`) of scratch [`forward_i8`] or [`forward_f32`] needs for `model`.
@@ -154,13 +154,8 @@ fn activate_i8(l: &I8Layer<'_>, acc: &[i32], channels: usize, out: &mut [i8]) {
             let (&[m0, m1, m2, m3, shift], &[b0, b1, b2, b3]) = (req, bias) else {
                 continue;
             };
-            let r = crate::quant::Requantizer {
-                multiplier: i32::from_le_bytes([m0, m1, m2, m3]),
-                shift,
-            };
-            let pre = r
-                .prepared()
-                .apply(a.wrapping_add(i32::from_le_bytes([b0, b1, b2, b3])));
+            let r = stored_requantizer([m0, m1, m2, m3, shift]).prepared();
+            let pre = r.apply(a.wrapping_add(i32::from_le_bytes([b0, b1, b2, b3])));
             // `pre + 128` is in 1..=255: a `u8` index, no bounds check.
             *y = table[usize::from((pre as u8).wrapping_add(128))] as i8;
         }

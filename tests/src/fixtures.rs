@@ -12,13 +12,6 @@ use crate::data;
 #[derive(Debug)]
 pub struct Scratch(PathBuf);
 
-impl Scratch {
-    /// The folder's path.
-    pub fn path(&self) -> &Path {
-        &self.0
-    }
-}
-
 impl std::ops::Deref for Scratch {
     type Target = Path;
     fn deref(&self) -> &Path {

@@ -615,7 +615,7 @@ impl<'a> Graph<'a> {
                         }
                         if b.position_major && d.inputs > 0 {
                             // Keras flattened [length][filters]; the network reads [filters][length].
-                            d.w = to_channel_major(&d.w, d.outputs, length, c.filters);
+                            d = super::transposed_columns(&d, length, c.filters);
                         }
                     }
                     b.dense.push((d, false));
@@ -761,24 +761,6 @@ impl<'a> Graph<'a> {
             cur = out;
         }
     }
-}
-
-/// Dense weights `[outputs][length][filters]` (the input flattened position-major) reordered to
-/// `[outputs][filters][length]`.
-fn to_channel_major(w: &[f32], outputs: usize, length: usize, filters: usize) -> Vec<f32> {
-    let mut t = vec![0f32; w.len()];
-    for (src, dst) in w
-        .chunks_exact(length * filters)
-        .zip(t.chunks_exact_mut(length * filters))
-        .take(outputs)
-    {
-        for p in 0..length {
-            for f in 0..filters {
-                dst[f * length + p] = src[p * filters + f];
-            }
-        }
-    }
-    t
 }
 
 fn transpose(w: &[f32], rows: usize, cols: usize) -> Vec<f32> {
@@ -1074,7 +1056,13 @@ mod tests {
                 (0..3).flat_map(move |p| (0..2).map(move |f| (100 * o + 10 * f + p) as f32))
             })
             .collect();
-        let t = to_channel_major(&w, 2, 3, 2);
+        let d = FDense {
+            inputs: 6,
+            outputs: 2,
+            w,
+            b: vec![0.0; 2],
+        };
+        let t = super::super::transposed_columns(&d, 3, 2).w;
         let want: Vec<f32> = (0..2)
             .flat_map(|o| {
                 (0..2).flat_map(move |f| (0..3).map(move |p| (100 * o + 10 * f + p) as f32))

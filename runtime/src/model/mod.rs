@@ -588,18 +588,24 @@ fn check_params(
     }
 }
 
-/// The `o`-th requantiser of a layer's `requant` bytes.
+/// The `o`-th requantiser of a layer's `requant` bytes (`m = 0`, `s = 1` past their end).
 #[inline]
 pub(crate) fn requantizer(requant: &[u8], o: usize) -> Requantizer {
     match requant.get(5 * o..5 * o + 5) {
-        Some(&[a, b, c, d, s]) => Requantizer {
-            multiplier: i32::from_le_bytes([a, b, c, d]),
-            shift: s,
-        },
+        Some(&[a, b, c, d, s]) => stored_requantizer([a, b, c, d, s]),
         _ => Requantizer {
             multiplier: 0,
             shift: 1,
         },
+    }
+}
+
+/// A requantiser from its five stored bytes: the multiplier, little-endian, then the shift.
+#[inline(always)]
+pub(crate) fn stored_requantizer([a, b, c, d, s]: [u8; 5]) -> Requantizer {
+    Requantizer {
+        multiplier: i32::from_le_bytes([a, b, c, d]),
+        shift: s,
     }
 }
 
