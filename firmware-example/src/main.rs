@@ -127,7 +127,8 @@ fn run() -> Result<(), Failure> {
         "measure: 4000 nops count as {=u64} instructions",
         counter.since(t)
     );
-    kernel_check()?;
+    let cases = kernel_check()? + pool_check()? + f32_check()?;
+    defmt::println!("kernels: fast (DSP) = reference on {=u32} cases", cases);
     mfsc_check(wav)?;
     mfsc_count(wav, &counter)?;
     let req = Animator::<FFT>::requirements(&model);
@@ -144,15 +145,9 @@ fn run() -> Result<(), Failure> {
 /// The DSP kernels against the portable reference kernels, on pseudo-random data of many shapes
 /// (odd lengths and row counts included): the device-side half of the kernel tests.
 #[inline(never)]
-fn kernel_check() -> Result<(), Failure> {
+fn kernel_check() -> Result<u32, Failure> {
     use speechface::kernels::{fast, reference};
-    let mut seed = 0x9E37_79B9u32;
-    let mut next = move || {
-        seed ^= seed << 13;
-        seed ^= seed >> 17;
-        seed ^= seed << 5;
-        seed
-    };
+    let mut next = xorshift(0x9E37_79B9);
     let (mut x, mut w) = ([0i8; 1200], [0u8; 4096]);
     let (mut a, mut b) = ([0i32; 64], [0i32; 64]);
     let mut cases = 0u32;
@@ -196,12 +191,140 @@ fn kernel_check() -> Result<(), Failure> {
         }
         cases += 1;
     }
-    defmt::println!("kernels: fast (DSP) = reference on {=u32} cases", cases);
-    Ok(())
+    // The other kernels each in a frame of their own, after this one's is gone (the painted
+    // stack's high-water mark is the animator's, not the checks').
+    Ok(cases)
 }
 
-/// Instructions per multiply-accumulate of the int8 kernels alone, on the model's first
-/// convolution and first speech dense layer (its own weights, from flash).
+/// A xorshift32 generator from `seed` (non-zero).
+fn xorshift(mut seed: u32) -> impl FnMut() -> u32 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
+        seed
+    }
+}
+
+/// Fills `buf` with bytes from `next` (out of line: one copy of the loop).
+#[inline(never)]
+fn fill_i8(buf: &mut [i8], next: &mut impl FnMut() -> u32) {
+    for e in buf {
+        *e = next() as i8;
+    }
+}
+
+/// Fills `buf` with values in `[−½, ½)` from `next` (out of line: one copy of the loop).
+#[inline(never)]
+fn fill_real(buf: &mut [f32], next: &mut impl FnMut() -> u32) {
+    for e in buf {
+        *e = (next() >> 8) as f32 / (1 << 23) as f32 - 0.5;
+    }
+}
+
+/// Max-pooling and the input's transpose against the reference: the number of cases.
+#[inline(never)]
+fn pool_check() -> Result<u32, Failure> {
+    use speechface::kernels::{fast, reference};
+    let mut next = xorshift(0x2545_F491);
+    let mut x = [0i8; 1200];
+    fill_i8(&mut x, &mut next);
+    let (mut p, mut q) = ([1i8; 1200], [2i8; 1200]);
+    let mut cases = 0;
+    // `black_box`: one copy of the loop body, not one per shape.
+    let shapes = core::hint::black_box([
+        (34usize, 16, 4, 2),
+        (12, 32, 2, 2),
+        (3, 8, 4, 2),
+        (7, 6, 2, 1),
+    ]);
+    for (len, filters, pool, stride) in shapes {
+        let pooled = (len.saturating_sub(pool) / stride + 1) * filters;
+        reference::max_pool_i8(&x[..len * filters], len, filters, pool, stride, &mut p);
+        fast::max_pool_i8(&x[..len * filters], len, filters, pool, stride, &mut q);
+        if p[..pooled] != q[..pooled] {
+            return Err(Failure::Kernel {
+                n: len,
+                rows: filters,
+            });
+        }
+        cases += 1;
+    }
+    for (rows, cols) in core::hint::black_box([(28, 40), (8, 12), (6, 5)]) {
+        let n = rows * cols;
+        reference::transpose(&x[..n], rows, cols, &mut p[..n]);
+        fast::transpose_i8(&x[..n], rows, cols, &mut q[..n]);
+        if p[..n] != q[..n] {
+            return Err(Failure::Kernel {
+                n: rows,
+                rows: cols,
+            });
+        }
+        cases += 1;
+    }
+    Ok(cases)
+}
+
+/// The MFSC kernels (`f32`: the window product and the filterbank) against the reference, bit
+/// for bit: the number of cases.
+#[inline(never)]
+fn f32_check() -> Result<u32, Failure> {
+    use speechface::kernels::{BandSums, Complex32, fast, reference};
+    let mut next = xorshift(0x6A09_E667);
+    let bits = |a: &[f32], b: &[f32]| a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+    let mut cases = 0;
+    let (mut v, mut u) = ([0f32; 203], [0f32; 203]);
+    for n in core::hint::black_box([203, 15, 7]) {
+        fill_real(&mut v, &mut next);
+        fill_real(&mut u, &mut next);
+        let (mut p, mut q) = ([0f32; 203], [1f32; 203]);
+        reference::product_f32(&mut p[..n], &v[..n], &u[..n]);
+        fast::product_f32(&mut q[..n], &v[..n], &u[..n]);
+        if !bits(&p[..n], &q[..n]) {
+            return Err(Failure::Kernel { n, rows: 1 });
+        }
+        cases += 1;
+    }
+    // Segments that only grow, some empty (gaps), some past the last band.
+    let (mut spectrum, mut rise) = ([Complex32::new(0.0, 0.0); 128], [0f32; 128]);
+    for (bins, bands, gap) in
+        core::hint::black_box([(128usize, 24usize, 0u32), (128, 24, 3), (60, 12, 1)])
+    {
+        let mut parts = [0f32; 256];
+        fill_real(&mut parts, &mut next);
+        for (c, p) in spectrum.iter_mut().zip(parts.chunks_exact(2)) {
+            *c = Complex32::new(p[0], p[1]);
+        }
+        fill_real(&mut rise, &mut next);
+        rise.iter_mut().for_each(|w| *w += 0.5);
+        let mut segment = [0u8; 128];
+        let mut s = 0u32;
+        for (k, g) in segment.iter_mut().enumerate().take(bins) {
+            if k % 5 == 4 {
+                s += 1 + u32::from(k % 7 == 0) * gap;
+            }
+            *g = s.min(bands as u32 + 1) as u8;
+        }
+        let (mut ep, mut eq) = ([0f32; 32], [0f32; 32]);
+        let (mut sp, mut sq) = (BandSums::START, BandSums::START);
+        let (c, g, w) = (&spectrum[..bins], &segment[..bins], &rise[..bins]);
+        reference::filterbank_f32(&mut sp, c, g, w, &mut ep[..bands], bands);
+        fast::filterbank_f32(&mut sq, c, g, w, &mut eq[..bands], bands);
+        let sums = |s: BandSums| (s.cur, s.up.to_bits(), s.down.to_bits());
+        if !bits(&ep, &eq) || sums(sp) != sums(sq) {
+            return Err(Failure::Kernel {
+                n: bins,
+                rows: bands,
+            });
+        }
+        cases += 1;
+    }
+    Ok(cases)
+}
+
+/// Instructions per multiply-accumulate of the int8 kernels alone, layer by layer, on the
+/// model's own weights (from flash) and shapes; the rest of a forward pass (activations,
+/// pooling, the input's transpose) is the network's count less their sum.
 #[inline(never)]
 fn kernel_count(model: &Model<'_>, counter: &Counter) {
     use speechface::kernels::fast;
@@ -209,9 +332,11 @@ fn kernel_count(model: &Model<'_>, counter: &Counter) {
     let net = model.network();
     let x = [3i8; 2048];
     let mut acc = [0i32; 1024];
-    if let Some(c) = net.conv.first()
-        && let Params::Int8 { weights, .. } = &c.params
-    {
+    let mut total = 0u64;
+    for c in net.conv.iter() {
+        let Params::Int8 { weights, .. } = &c.params else {
+            continue;
+        };
         let (ch, len, k) = (
             c.channels as usize,
             c.length as usize,
@@ -222,33 +347,48 @@ fn kernel_count(model: &Model<'_>, counter: &Counter) {
             let t = counter.now();
             fast::conv_i8(&x[..ch * len], ch, len, weights, k, &mut acc[..outs]);
             let n = counter.since(t);
-            let macs = (outs * k * ch) as f32;
+            total += n;
             defmt::println!(
-                "measure: conv kernel {=usize}x{=usize}, {=usize} filters of {=usize}: {=f32} instructions per MAC",
+                "measure: conv kernel {=usize}x{=usize}, {=usize} filters of {=usize}: {=u64} instructions, {=f32} per MAC",
                 ch,
                 len,
                 c.filters as usize,
                 k,
-                n as f32 / macs
+                n,
+                n as f32 / (outs * k * ch) as f32
             );
         }
     }
-    if let Some(l) = net.speech.first()
-        && let Params::Int8 { weights, .. } = &l.params
-    {
+    // The text branch's first layer reads a one-hot window (no multiplications).
+    let dense = net
+        .text
+        .iter()
+        .skip(1)
+        .chain(&net.speech)
+        .chain([&net.output]);
+    for l in dense {
+        let Params::Int8 { weights, .. } = &l.params else {
+            continue;
+        };
         let (i, o) = (l.inputs as usize, l.outputs as usize);
         if i <= x.len() && o <= acc.len() {
             let t = counter.now();
             fast::dense_i8(&x[..i], weights, &mut acc[..o]);
             let n = counter.since(t);
+            total += n;
             defmt::println!(
-                "measure: dense kernel {=usize}x{=usize}: {=f32} instructions per MAC",
+                "measure: dense kernel {=usize}x{=usize}: {=u64} instructions, {=f32} per MAC",
                 i,
                 o,
+                n,
                 n as f32 / (i * o) as f32
             );
         }
     }
+    defmt::println!(
+        "measure: kernels {=u64} instructions per video frame",
+        total
+    );
 }
 
 /// Instructions of the clip's reads alone (to take out of the timings that include them).

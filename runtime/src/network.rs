@@ -154,8 +154,8 @@ fn activate_i8(l: &I8Layer<'_>, acc: &[i32], channels: usize, out: &mut [i8]) {
             let (&[m0, m1, m2, m3, shift], &[b0, b1, b2, b3]) = (req, bias) else {
                 continue;
             };
-            let r = stored_requantizer([m0, m1, m2, m3, shift]).prepared();
-            let pre = r.apply(a.wrapping_add(i32::from_le_bytes([b0, b1, b2, b3])));
+            let r = stored_requantizer([m0, m1, m2, m3, shift]);
+            let pre = r.apply_once(a.wrapping_add(i32::from_le_bytes([b0, b1, b2, b3])));
             // `pre + 128` is in 1..=255: a `u8` index, no bounds check.
             *y = table[usize::from((pre as u8).wrapping_add(128))] as i8;
         }
@@ -182,36 +182,6 @@ fn dense_i8(layer: &Dense<'_>, x: &[i8], acc: &mut [i32], out: &mut [i8]) {
     let (acc, out) = (&mut acc[..n], &mut out[..n]);
     fast::dense_i8(x, l.weights, acc);
     activate_i8(&l, acc, n, out);
-}
-
-/// Max-pooling along positions of a `[len][filters]` map into `[pooled][filters]`.
-fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
-    let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
-    for (p, dst) in out
-        .chunks_exact_mut(filters.max(1))
-        .take(pooled)
-        .enumerate()
-    {
-        let start = p * stride;
-        dst.fill(i8::MIN);
-        for row in x.chunks_exact(filters.max(1)).skip(start).take(pool) {
-            for (y, &v) in dst.iter_mut().zip(row) {
-                *y = (*y).max(v);
-            }
-        }
-    }
-}
-
-/// `[rows][cols]` → `[cols][rows]`.
-fn transpose<T: Copy>(x: &[T], rows: usize, cols: usize, out: &mut [T]) {
-    // Output row by output row: each is one column of `x`, read with a stride.
-    for (c, dst) in out.chunks_exact_mut(rows.max(1)).take(cols).enumerate() {
-        for (o, row) in dst.iter_mut().zip(x.chunks_exact(cols.max(1))) {
-            if let Some(&v) = row.get(c) {
-                *o = v;
-            }
-        }
-    }
 }
 
 /// The int8 forward pass. `phones`: the phone index of each frame of the window (`Kp` values,
@@ -266,7 +236,7 @@ pub fn forward_i8(
     if model.arch().uses_audio() {
         let mut channels = d.audio_rows;
         let mut len = d.bands;
-        transpose(audio, channels, len, &mut a[..channels * len]);
+        fast::transpose_i8(audio, channels, len, &mut a[..channels * len]);
         for (i, conv) in net.conv.iter().enumerate() {
             let l = i8_params(&conv.params);
             let conv_len = d.conv_lengths[2 * i];
@@ -281,7 +251,7 @@ pub fn forward_i8(
                 &mut acc[..n],
             );
             activate_i8(&l, &acc[..n], filters, &mut b[..n]);
-            max_pool_i8(
+            fast::max_pool_i8(
                 &b[..n],
                 conv_len,
                 filters,
@@ -341,7 +311,7 @@ fn dense_f32(layer: &Dense<'_>, x: &[f32], out: &mut [f32]) {
     activate_f32(bias, &mut out[..n], n);
 }
 
-/// [`max_pool_i8`] in `f32`.
+/// [`fast::max_pool_i8`] in `f32`.
 fn max_pool_f32(
     x: &[f32],
     len: usize,
@@ -409,7 +379,7 @@ pub fn forward_f32(
     if model.arch().uses_audio() {
         let mut channels = d.audio_rows;
         let mut len = d.bands;
-        transpose(audio, channels, len, &mut c[..channels * len]);
+        crate::kernels::reference::transpose(audio, channels, len, &mut c[..channels * len]);
         for (i, conv) in net.conv.iter().enumerate() {
             let (weights, bias) = f32_params(&conv.params);
             let conv_len = d.conv_lengths[2 * i];

@@ -84,6 +84,21 @@ impl Requantizer {
 }
 
 impl Requantizer {
+    /// [`apply`](Self::apply), bit for bit, computed the way [`PreparedRequantizer::apply`]
+    /// does (the high word of the product for shifts above 32): for a requantiser applied once,
+    /// as a dense layer's are, with nothing to prepare.
+    #[inline(always)]
+    pub fn apply_once(&self, acc: i32) -> i8 {
+        let s = u32::from(self.shift.clamp(Self::MIN_SHIFT, Self::MAX_SHIFT));
+        let p = i64::from(acc) * i64::from(self.multiplier);
+        if s > 32 {
+            let hi = (p >> 32) as i32;
+            (hi.wrapping_add(1 << (s - 33)) >> (s - 32)).clamp(-Q_MAX, Q_MAX) as i8
+        } else {
+            ((p + (1i64 << (s - 1))) >> s).clamp(-i64::from(Q_MAX), i64::from(Q_MAX)) as i8
+        }
+    }
+
     /// This requantiser with its rounding constant and shift worked out once, for applying to
     /// many accumulators; same results as [`apply`](Self::apply).
     #[inline(always)]
@@ -91,9 +106,9 @@ impl Requantizer {
         let shift = u32::from(self.shift.clamp(Self::MIN_SHIFT, Self::MAX_SHIFT));
         PreparedRequantizer {
             multiplier: self.multiplier,
-            // 2^(s−1); above 32 as a 32-bit shift of the high word (cheaper on 32-bit cores).
+            // Above 32: 2^(s−1) as 2^(s−33) added to the high word; else 2^(s−1).
             round: if shift > 32 {
-                i64::from(1i32 << (shift - 33)) << 32
+                1i64 << (shift - 33)
             } else {
                 1i64 << (shift - 1)
             },
@@ -103,12 +118,13 @@ impl Requantizer {
 }
 
 /// A [`Requantizer`] ready to apply: the same arithmetic, `⌊(acc · m + 2^(s−1)) / 2^s⌋`
-/// saturated to `[−127, 127]`, with `2^(s−1)` precomputed. For shifts of 32 or more (factors
-/// below about 1/2: the usual case, since a layer's input and weight scales are small next to
-/// its pre-activation scale) the division is split into taking the high word of the 64-bit sum
-/// and an `i32` shift by `s − 32`, exact since `⌊v / 2^s⌋ = ⌊⌊v / 2^32⌋ / 2^(s−32)⌋`: on a
-/// Cortex-M4, one `SMLAL` (the product added to the constant in 64 bits), one `ASR` and the
-/// saturation. Smaller shifts take the 64-bit path of [`Requantizer::apply`].
+/// saturated to `[−127, 127]`, with `2^(s−1)` precomputed. For shifts above 32 (factors below
+/// about 1/4: the usual case, since a layer's input and weight scales are small next to its
+/// pre-activation scale) the division is split into taking the high word `h` of the 64-bit
+/// product and `⌊(h + 2^(s−33)) / 2^(s−32)⌋` in `i32`, exact since
+/// `⌊v / 2^s⌋ = ⌊⌊v / 2^32⌋ / 2^(s−32)⌋` and `2^(s−1)` is a whole multiple of `2^32`, and without
+/// overflow since `|h| ≤ 2^30` and `2^(s−33) ≤ 2^29`: on a Cortex-M4, one `SMULL`, an add, an
+/// `ASR` and the saturation. Smaller shifts take the 64-bit path of [`Requantizer::apply`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PreparedRequantizer {
     multiplier: i32,
@@ -120,13 +136,12 @@ impl PreparedRequantizer {
     /// [`Requantizer::apply`], bit for bit.
     #[inline(always)]
     pub fn apply(&self, acc: i32) -> i8 {
-        let p = i64::from(acc) * i64::from(self.multiplier) + self.round;
-        if self.shift >= 32 {
-            // |p| < 2^62 + 2^61, so the high word is within i32.
+        let p = i64::from(acc) * i64::from(self.multiplier);
+        if self.shift > 32 {
             let hi = (p >> 32) as i32;
-            (hi >> (self.shift - 32)).clamp(-Q_MAX, Q_MAX) as i8
+            (hi.wrapping_add(self.round as i32) >> (self.shift - 32)).clamp(-Q_MAX, Q_MAX) as i8
         } else {
-            (p >> self.shift).clamp(-i64::from(Q_MAX), i64::from(Q_MAX)) as i8
+            ((p + self.round) >> self.shift).clamp(-i64::from(Q_MAX), i64::from(Q_MAX)) as i8
         }
     }
 }
@@ -175,10 +190,12 @@ mod tests {
                 let p = r.prepared();
                 for &a in &accs {
                     assert_eq!(p.apply(a), r.apply(a), "{m} >> {shift} on {a}");
+                    assert_eq!(r.apply_once(a), r.apply(a), "{m} >> {shift} on {a}");
                 }
                 for _ in 0..200 {
                     let a = next() as i32 >> (next() % 31);
                     assert_eq!(p.apply(a), r.apply(a), "{m} >> {shift} on {a}");
+                    assert_eq!(r.apply_once(a), r.apply(a), "{m} >> {shift} on {a}");
                 }
             }
         }

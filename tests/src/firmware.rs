@@ -84,8 +84,8 @@ pub fn expected_log() -> String {
         bytes.len()
     )
     .unwrap();
-    // The firmware's own check of its DSP kernels against the reference kernels (16 shapes).
-    writeln!(s, "kernels: fast (DSP) = reference on 16 cases").unwrap();
+    // The firmware's own check of its DSP kernels against the reference kernels (29 shapes).
+    writeln!(s, "kernels: fast (DSP) = reference on 29 cases").unwrap();
     let mfsc = runtime_mfsc(&MfscConfig::grid(16_000), audio.samples());
     writeln!(
         s,

@@ -88,6 +88,30 @@ pub fn smlad(x: u32, y: u32, acc: i32) -> i32 {
     acc.wrapping_add(lo).wrapping_add(hi)
 }
 
+/// `SSUB8` then `SEL`: the bytewise signed maximum of `a` and `b` (four `i8` lanes).
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+pub fn max_i8x4(a: u32, b: u32) -> u32 {
+    let r: u32;
+    // SAFETY: SSUB8 writes `r` and the APSR.GE flags (`a − b ≥ 0` per signed byte), SEL reads
+    // them and writes `r`: registers and flags only, no memory, no stack. `r` is a plain `out`
+    // operand, so it is not `a` or `b`, which SEL reads after SSUB8 has written it.
+    unsafe {
+        core::arch::asm!("ssub8 {r}, {a}, {b}", "sel {r}, {a}, {b}", r = out(reg) r,
+            a = in(reg) a, b = in(reg) b, options(pure, nomem, nostack));
+    }
+    r
+}
+
+/// The bytewise signed maximum in plain Rust (hosts, and Arm builds without `dsp`).
+#[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+#[inline(always)]
+pub fn max_i8x4(a: u32, b: u32) -> u32 {
+    let (a, b) = (a.to_le_bytes(), b.to_le_bytes());
+    u32::from_le_bytes(core::array::from_fn(|i| (a[i] as i8).max(b[i] as i8) as u8))
+}
+
 #[inline(always)]
 fn word(b: &[u8]) -> u32 {
     match b {
@@ -330,6 +354,380 @@ pub fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     }
 }
 
+/// One step of [`block_words`]: the next word of each input (at `r0`, and `r1` bytes further;
+/// `r0` post-incremented), unpacked in place into halfword pairs (`r4`/`r5`, `r8`/`r9`), then
+/// the next word of each filter (at `r2` and `r3` bytes further; `r2` post-incremented), each
+/// unpacked through `r6` and `r7` and multiplied with both inputs into the accumulators `r10`,
+/// `r11` (input 0) and `r12`, `lr` (input 1): 4 loads, 8 unpacks and 8 `SMLAD`s for 16
+/// multiply-accumulates.
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+macro_rules! block_step {
+    () => {
+        concat!(
+            "ldr r9, [r0, r1]\n",
+            "ldr r5, [r0], #4\n",
+            "sxtb16 r4, r5\n",
+            "sxtb16 r5, r5, ror #8\n",
+            "sxtb16 r8, r9\n",
+            "sxtb16 r9, r9, ror #8\n",
+            "ldr r6, [r2, r3]\n",
+            "sxtb16 r7, r6\n",
+            "smlad r11, r4, r7, r11\n",
+            "smlad lr, r8, r7, lr\n",
+            "sxtb16 r6, r6, ror #8\n",
+            "smlad r11, r5, r6, r11\n",
+            "smlad lr, r9, r6, lr\n",
+            "ldr r6, [r2], #4\n",
+            "sxtb16 r7, r6\n",
+            "smlad r10, r4, r7, r10\n",
+            "smlad r12, r8, r7, r12\n",
+            "sxtb16 r6, r6, ror #8\n",
+            "smlad r10, r5, r6, r10\n",
+            "smlad r12, r9, r6, r12\n",
+        )
+    };
+}
+
+/// Two convolution positions by every pair of filters: `o0[f] = x0 · w[f]` and
+/// `o1[f] = x1 · w[f]` for the filters `f < 2 · pairs` of `w` (`[filters][span]`), over the
+/// whole words of the first `span` bytes (`words`, at least one; the caller adds any last bytes),
+/// `pairs = min(o0.len(), o1.len()) / 2`, limited to the filters `w` holds.
+///
+/// One `asm!` block for all the filter pairs: per pair, the accumulators are cleared, the word
+/// loop runs two steps per pass ([`block_step!`], 20 instructions for 16 multiply-accumulates;
+/// an odd first word on its own), the four sums are stored, and the filter pointer moves on to
+/// the next pair. The block needs 14 registers, more than the 12 an `asm!` operand may be given a
+/// free choice of, so every operand has an explicit register, and the block saves `r6`, `r7` and
+/// `r9` (which Rust keeps from operands: LLVM's base pointer, frame pointer and, on some targets,
+/// static base) with the loop state it keeps on the stack, and restores them at the end.
+#[cfg(all(target_arch = "arm", feature = "dsp"))]
+#[inline(always)]
+#[allow(unsafe_code)]
+fn block_rows(x0: &[u8], x1: &[u8], w: &[u8], span: usize, o0: &mut [i32], o1: &mut [i32]) {
+    let words = x0.len().min(x1.len()).min(span) / 4;
+    let pairs = (o0.len().min(o1.len()) / 2).min(w.len().checked_div(2 * span).unwrap_or(0));
+    if words == 0 || pairs == 0 {
+        return;
+    }
+    let xp = x0.as_ptr();
+    let cs = (x1.as_ptr() as usize).wrapping_sub(xp as usize);
+    let wp = w.as_ptr();
+    let end = wp.wrapping_add(4 * words);
+    let op = o0.as_mut_ptr();
+    let os = (o1.as_ptr() as usize).wrapping_sub(op as usize);
+    // SAFETY: reads: for each pair `m < pairs`, `words` whole words from `x0` (at `r0`), `x1` (at
+    // `r0 + r1`), and filters `2m` and `2m + 1` of `w` (at `r2 = w + 2m · span` and `r2 + r3`),
+    // where `4 · words ≤ span` and `2 · pairs · span ≤ w.len()`, and `x0`, `x1` are at least
+    // `4 · words` bytes long (all computed above; offsets wrap like the address arithmetic, so
+    // `r0 + r1` is `x1`'s start whichever comes first). Unaligned word loads are architectural
+    // on Armv7-M (`LDR`). Writes: `o0[2m]`, `o0[2m + 1]` (at `[sp]`, advanced by 8 per pair) and
+    // the same two of `o1` (`[sp, #24]` bytes further), `2 · pairs ≤` both lengths; and the
+    // 32 bytes the block pushes below `sp` and pops before it ends. No operand is in `r6`, `r7` or
+    // `r9` (all operands name their registers); those three are pushed first and popped last, so
+    // the block returns with them and `sp` as it found them. Only the declared registers and the
+    // flags change besides.
+    unsafe {
+        core::arch::asm!(
+            // [sp]: o0 pointer, [sp, #4]: pairs left, [sp, #16]: end of the current filter
+            // `2m`'s first `4 · words` bytes, [sp, #24]: o1 − o0, [sp, #28]: 4 · words.
+            "push {{r4, r5, r6, r7, r8, r9, r10, r11}}",
+            "1:",
+            "mov r10, #0",
+            "mov r11, #0",
+            "mov r12, #0",
+            "mov lr, #0",
+            "ldr r7, [sp, #28]",
+            "tst r7, #4",
+            "beq 2f",
+            block_step!(),
+            "ldr r7, [sp, #16]",
+            "cmp r2, r7",
+            "beq 3f",
+            "2:",
+            block_step!(),
+            block_step!(),
+            "ldr r7, [sp, #16]",
+            "cmp r2, r7",
+            "bne 2b",
+            "3:",
+            // The pair's four sums.
+            "ldr r6, [sp]",
+            "ldr r7, [sp, #24]",
+            "str r10, [r6]",
+            "str r11, [r6, #4]",
+            "add r7, r6",
+            "str r12, [r7]",
+            "str lr, [r7, #4]",
+            "add r6, #8",
+            "str r6, [sp]",
+            // The next pair: its filter 2m + 2 and its end are `2 · span` bytes on; the inputs
+            // start again.
+            "ldr r7, [sp, #16]",
+            "add r7, r7, r3, lsl #1",
+            "str r7, [sp, #16]",
+            "ldr r6, [sp, #28]",
+            "sub r2, r7, r6",
+            "sub r0, r0, r6",
+            "ldr r7, [sp, #4]",
+            "subs r7, #1",
+            "str r7, [sp, #4]",
+            "bne 1b",
+            "pop {{r4, r5, r6, r7, r8, r9, r10, r11}}",
+            inout("r0") xp => _,
+            in("r1") cs,
+            inout("r2") wp => _,
+            in("r3") span,
+            inout("r4") op => _,
+            inout("r5") pairs => _,
+            inout("r8") end => _,
+            inout("r10") os => _,
+            inout("r11") 4 * words => _,
+            out("r12") _,
+            out("lr") _,
+        );
+    }
+}
+
+/// [`block_rows`] in plain Rust (hosts, and Arm builds without `dsp`).
+#[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+#[inline(always)]
+fn block_rows(x0: &[u8], x1: &[u8], w: &[u8], span: usize, o0: &mut [i32], o1: &mut [i32]) {
+    let words = x0.len().min(x1.len()).min(span) / 4;
+    if words == 0 {
+        return;
+    }
+    let outs = o0.chunks_exact_mut(2).zip(o1.chunks_exact_mut(2));
+    for (f, (a, b)) in w.chunks_exact(2 * span).zip(outs) {
+        let (w0, w1) = f.split_at(span);
+        let (mut s0, mut s1) = ([0i32; 2], [0i32; 2]);
+        for at in (0..words).map(|i| 4 * i) {
+            rows_word(x0, &[w0, w1], at, &mut s0);
+            rows_word(x1, &[w0, w1], at, &mut s1);
+        }
+        a.copy_from_slice(&s0);
+        b.copy_from_slice(&s1);
+    }
+}
+
+/// What [`super::reference::conv_i8`] computes (valid, stride 1, position-major; `x` `[l][c]`,
+/// `w` `[filters][k][c]`, `out` `[l − k + 1][filters]`), two positions by two filters per pass
+/// ([`block_rows`]): the windows of positions `p` and `p + 1` are `c` bytes apart in `x`. An odd last
+/// filter goes through [`dot2`] with the two windows as its rows, an odd last position through
+/// [`rows_i8`]. Lengths as the caller ([`super::fast::conv_i8`]) checks them: `x` is `c · l`
+/// bytes, `w` holds `out.len() / (l − k + 1)` filters; other lengths compute over what is there.
+pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]) {
+    let lo = (l + 1).saturating_sub(k);
+    let span = k * c;
+    let filters = out.len().checked_div(lo).unwrap_or(0);
+    if filters == 0 || span == 0 {
+        return;
+    }
+    let xb: &[u8] = bytemuck::cast_slice(x);
+    let window = |p: usize| xb.get(p * c..p * c + span).unwrap_or(&[]);
+    let whole = span / 4 * 4;
+    let even = filters / 2 * 2;
+    let mut pairs = out[..lo * filters].chunks_exact_mut(2 * filters);
+    for (q, rows) in (&mut pairs).enumerate() {
+        let (x0, x1) = (window(2 * q), window(2 * q + 1));
+        let (o0, o1) = rows.split_at_mut(filters);
+        let (o0, last0) = o0.split_at_mut(even);
+        let (o1, last1) = o1.split_at_mut(even);
+        if whole == 0 {
+            o0.fill(0);
+            o1.fill(0);
+        } else {
+            block_rows(x0, x1, w, span, o0, o1);
+        }
+        // The last bytes of windows that are not whole words.
+        if whole < span {
+            for ((a, b), f) in o0.iter_mut().zip(o1.iter_mut()).zip(w.chunks_exact(span)) {
+                for ((&u, &v), &g) in x0.iter().zip(x1).zip(f).skip(whole) {
+                    let g = i32::from(g as i8);
+                    *a = a.wrapping_add(i32::from(u as i8) * g);
+                    *b = b.wrapping_add(i32::from(v as i8) * g);
+                }
+            }
+        }
+        let wl = w.get(even * span..(even + 1) * span);
+        if let ([a], [b], Some(wl)) = (last0, last1, wl) {
+            (*a, *b) = dot2(wl, x0, x1);
+        }
+    }
+    if let Some(row) = pairs.into_remainder().get_mut(..filters) {
+        rows_i8(bytemuck::cast_slice(window(lo - 1)), w, row);
+    }
+}
+
+/// What [`super::reference::product_f32`] computes, eight products per pass: `VLDMIA` loads
+/// eight inputs and eight weights, eight `VMUL.F32` (the same correctly rounded IEEE products as
+/// Rust's `*`), one `VSTMIA` stores them (13 instructions for eight; the compiler's loop takes
+/// four per product). The last `n mod 8` go through the reference.
+#[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
+#[allow(unsafe_code)]
+pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
+    let n = out.len().min(x.len()).min(w.len());
+    let blocks = n / 8;
+    if blocks > 0 {
+        // SAFETY: the loop reads `8 · blocks ≤ n` values from each of `x` and `w` and writes as
+        // many to `out`, all at least `n` long (computed above). `VLDM`/`VSTM` need word-aligned
+        // addresses, which `f32` slices have. Only `s0`–`s15` (declared), the pointers and the
+        // counter (scratch operands) and the flags change; no stack.
+        unsafe {
+            core::arch::asm!(
+                "2:",
+                "vldmia {x}!, {{s0-s7}}",
+                "vldmia {w}!, {{s8-s15}}",
+                "vmul.f32 s0, s0, s8",
+                "vmul.f32 s1, s1, s9",
+                "vmul.f32 s2, s2, s10",
+                "vmul.f32 s3, s3, s11",
+                "vmul.f32 s4, s4, s12",
+                "vmul.f32 s5, s5, s13",
+                "vmul.f32 s6, s6, s14",
+                "vmul.f32 s7, s7, s15",
+                "vstmia {o}!, {{s0-s7}}",
+                "subs {n}, {n}, #1",
+                "bne 2b",
+                x = inout(reg) x.as_ptr() => _,
+                w = inout(reg) w.as_ptr() => _,
+                o = inout(reg) out.as_mut_ptr() => _,
+                n = inout(reg) blocks => _,
+                out("s0") _, out("s1") _, out("s2") _, out("s3") _,
+                out("s4") _, out("s5") _, out("s6") _, out("s7") _,
+                out("s8") _, out("s9") _, out("s10") _, out("s11") _,
+                out("s12") _, out("s13") _, out("s14") _, out("s15") _,
+                options(nostack),
+            );
+        }
+    }
+    let done = 8 * blocks;
+    super::reference::product_f32(
+        out.get_mut(done..).unwrap_or(&mut []),
+        x.get(done..).unwrap_or(&[]),
+        w.get(done..).unwrap_or(&[]),
+    );
+}
+
+/// What [`super::reference::filterbank_f32`] computes, bin by bin in one `asm!` loop: per bin,
+/// a `LDRB` of its segment, one `VLDMIA` for the complex bin and one for its weight, the power
+/// (`VMUL`, `VMLA`), `1 − w` (`VSUB`) and the two sums (`VMLA`, `VMLA`), and the loop (12
+/// instructions; the compiler's loop takes about 15). A change of segment branches to
+/// [`BandSums::close`] written out in instructions. `VMLA.F32` on this FPU rounds the product
+/// before adding (it is not fused), like Rust's `a + b * c`: each operation is the reference's,
+/// in its order, so the bits are the same.
+#[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
+#[allow(unsafe_code)]
+pub fn filterbank_f32(
+    sums: &mut super::BandSums,
+    spectrum: &[microfft::Complex32],
+    segment: &[u8],
+    rise: &[f32],
+    energies: &mut [f32],
+    bands: usize,
+) {
+    let n = spectrum.len().min(segment.len()).min(rise.len());
+    if n == 0 {
+        return;
+    }
+    let (mut cur, mut up, mut down) = (sums.cur, sums.up, sums.down);
+    let (lim1, lim2) = (energies.len(), bands.min(energies.len()));
+    // SAFETY: the loop reads `n` segments from `segment` (bytes), `n` complex bins from
+    // `spectrum` (`Complex32` is `#[repr(C)] { re, im }`: two `f32`) and `n` weights from `rise`,
+    // all at least `n` long (computed above), with `VLDM` on the word-aligned `f32` data. It
+    // writes `energies[cur − 1]` only when `cur − 1 < energies.len()` and `energies[cur]` only
+    // when `cur < min(bands, energies.len())`, as the reference. Only the declared registers
+    // (`s0`–`s8` among them) and the flags change; no stack.
+    unsafe {
+        core::arch::asm!(
+            // `up` and `down` arrive in `t` and `a`; `s7` = 1, `s8` = +0.
+            "vmov s5, {t}",
+            "vmov s6, {a}",
+            "vmov.f32 s7, #1.0",
+            "vsub.f32 s8, s7, s7",
+            "2:",
+            "ldrb {t}, [{gp}], #1",
+            "vldmia {sp}!, {{s0, s1}}",
+            "vldmia {wp}!, {{s2}}",
+            "cmp {t}, {cur}",
+            "bne 5f",
+            "3:",
+            "vmul.f32 s3, s0, s0",
+            "vmla.f32 s3, s1, s1",
+            "vsub.f32 s4, s7, s2",
+            "vmla.f32 s5, s2, s3",
+            "vmla.f32 s6, s4, s3",
+            "subs {n}, {n}, #1",
+            "bne 2b",
+            "b 9f",
+            // A new segment `t`: `BandSums::close(energies, bands, t)`.
+            "5:",
+            "subs {a}, {cur}, #1",
+            "bcc 6f",
+            "cmp {a}, {lim1}",
+            "bhs 6f",
+            "add {a}, {ep}, {a}, lsl #2",
+            "vstr s6, [{a}]",
+            "6:",
+            "add {a}, {cur}, #1",
+            "cmp {a}, {t}",
+            "bne 7f",
+            "vmov.f32 s6, s5",
+            "b 8f",
+            "7:",
+            "cmp {cur}, {lim2}",
+            "bhs 4f",
+            "add {a}, {ep}, {cur}, lsl #2",
+            "vstr s5, [{a}]",
+            "4:",
+            "vmov.f32 s6, s8",
+            "8:",
+            "vmov.f32 s5, s8",
+            "mov {cur}, {t}",
+            "b 3b",
+            "9:",
+            "vmov {t}, s5",
+            "vmov {a}, s6",
+            gp = inout(reg) segment.as_ptr() => _,
+            sp = inout(reg) spectrum.as_ptr() => _,
+            wp = inout(reg) rise.as_ptr() => _,
+            n = inout(reg) n => _,
+            cur = inout(reg) cur,
+            ep = in(reg) energies.as_mut_ptr(),
+            lim1 = in(reg) lim1,
+            lim2 = in(reg) lim2,
+            t = inout(reg) up,
+            a = inout(reg) down,
+            out("s0") _, out("s1") _, out("s2") _, out("s3") _, out("s4") _,
+            out("s5") _, out("s6") _, out("s7") _, out("s8") _,
+            options(nostack),
+        );
+    }
+    *sums = super::BandSums { cur, up, down };
+}
+
+/// What [`super::reference::max_pool_i8`] computes, four filters at a time with [`max_i8x4`]
+/// (filter counts that are multiples of four; others go to the reference): each output word is
+/// the maximum of its `pool` input words, kept in a register.
+pub fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
+    if filters == 0 || filters % 4 != 0 {
+        return super::reference::max_pool_i8(x, len, filters, pool, stride, out);
+    }
+    let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
+    let x: &[u8] = bytemuck::cast_slice(x);
+    let out: &mut [u8] = bytemuck::cast_slice_mut(out);
+    for (p, dst) in out.chunks_exact_mut(filters).take(pooled).enumerate() {
+        let rows = x.get(p * stride * filters..).unwrap_or(&[]);
+        let rows = rows.get(..pool * filters).unwrap_or(rows);
+        for (j, d) in dst.chunks_exact_mut(4).enumerate() {
+            let mut m = 0x8080_8080; // i8::MIN in each lane
+            for row in rows.chunks_exact(filters) {
+                m = max_i8x4(m, word(row.get(4 * j..).unwrap_or(&[0x80; 4])));
+            }
+            d.copy_from_slice(&m.to_le_bytes());
+        }
+    }
+}
+
 /// x86-64: [`super::fast`]'s plain-Rust row loop compiled twice more, with AVX2 and with AVX-512
 /// (BW) enabled, and the widest the processor runs chosen at run time. The compiler turns the
 /// loop's 32 independent lanes into sign extensions and multiply-adds (`PMADDWD`) of 128 bits in
@@ -425,6 +823,70 @@ mod tests {
         assert_eq!(smlad(x, y, 100), 100 + 15 - 14);
         let big = 0x8000_8000; // (−32768, −32768)
         assert_eq!(smlad(big, big, i32::MAX), i32::MAX.wrapping_add(1 << 31));
+    }
+
+    #[test]
+    fn convolutions_match_the_reference_bit_for_bit() {
+        let mut s = 0x9E37_79B9u32;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 17;
+            s ^= s << 5;
+            s
+        };
+        // (channels, length, kernel, filters): the tiny preset's two layers, odd position and
+        // filter counts, spans that are not whole words, a single position.
+        for (c, l, k, f) in [
+            (28, 40, 7, 16),
+            (16, 16, 5, 32),
+            (28, 40, 7, 4),
+            (16, 17, 5, 3),
+            (3, 9, 2, 5),
+            (5, 6, 6, 3),
+            (4, 4, 1, 1),
+            (1, 7, 7, 2),
+        ] {
+            let lo = l + 1 - k;
+            let x: std::vec::Vec<i8> = (0..c * l).map(|_| next() as i8).collect();
+            let w: std::vec::Vec<u8> = (0..f * k * c).map(|_| next() as u8).collect();
+            let (mut a, mut b) = (vec![0i32; lo * f], vec![7i32; lo * f]);
+            super::super::reference::conv_i8(&x, c, l, &w, k, &mut a);
+            conv_i8(&x, c, l, &w, k, &mut b);
+            assert_eq!(a, b, "{c}×{l} * {f}×{k}");
+            // −128 everywhere: the largest products.
+            let x = vec![-128i8; c * l];
+            let w = vec![0x80u8; f * k * c];
+            conv_i8(&x, c, l, &w, k, &mut b);
+            assert!(b.iter().all(|&v| v == 16_384 * (k * c) as i32));
+        }
+        // Short weights or output: nothing read or written out of bounds.
+        let mut out = [9i32; 4];
+        conv_i8(&[1; 6], 2, 3, &[1; 5], 2, &mut out);
+        conv_i8(&[1; 6], 2, 3, &[1; 8], 2, &mut out[..3]);
+    }
+
+    #[test]
+    fn max_pools_match_the_reference() {
+        assert_eq!(max_i8x4(0x80_7F_01_FF, 0x7F_80_FF_00), 0x7F_7F_01_00);
+        let mut s = 0x2545_F491u32;
+        // (length, filters, pool, stride): the tiny preset's layers, a length shorter than the
+        // pool, uneven ends, a filter count the word path does not take.
+        for (len, f, pool, stride) in [(34, 16, 4, 2), (12, 32, 2, 2), (3, 8, 4, 2), (9, 4, 3, 3), (7, 6, 2, 1)] {
+            let x: std::vec::Vec<i8> = (0..len * f)
+                .map(|_| {
+                    s ^= s << 13;
+                    s ^= s >> 17;
+                    s ^= s << 5;
+                    s as i8
+                })
+                .collect();
+            let pooled = (len as usize).saturating_sub(pool) / stride + 1;
+            let (mut a, mut b) = (vec![1i8; pooled * f + 3], vec![2i8; pooled * f + 3]);
+            super::super::reference::max_pool_i8(&x, len, f, pool, stride, &mut a);
+            max_pool_i8(&x, len, f, pool, stride, &mut b);
+            assert_eq!(a[..pooled * f], b[..pooled * f], "{len} {f} {pool} {stride}");
+            assert_eq!(b[pooled * f..], [2, 2, 2], "nothing written past the pooled rows");
+        }
     }
 
     #[test]

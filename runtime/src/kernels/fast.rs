@@ -8,7 +8,8 @@
 //! does not matter. `f32`: four dense rows per pass over the input, each row's terms still added
 //! in order, so the results are the reference's bits.
 
-use super::f32_at;
+use super::{BandSums, f32_at};
+use microfft::Complex32;
 
 /// `Σᵢ a[i]·b[i]` over int8 values, 32 lanes at a time (what compilers turn into
 /// multiply-add vector instructions); integer sums, so any order gives the same result.
@@ -60,24 +61,39 @@ pub fn rows_portable(x: &[i8], w: &[u8], out: &mut [i32]) {
     }
 }
 
-/// See [`super::reference::one_hot_i8`].
+/// See [`super::reference::one_hot_i8`]: four rows per pass over the hot positions, each
+/// position read once for the four (the one-hot window's weights are far apart, one column per
+/// frame, so there is nothing to gain from contiguous reads).
 pub fn one_hot_i8(hot: &[u16], w: &[u8], n_in: usize, out: &mut [i32]) {
     if n_in == 0 || w.len() < n_in * out.len() {
         return super::reference::one_hot_i8(hot, w, n_in, out);
     }
-    for (acc, row) in out.iter_mut().zip(w.chunks_exact(n_in)) {
-        let mut sum = 0i32;
+    let v = |row: &[u8], h: usize| row.get(h).map_or(0, |&b| i32::from(b as i8));
+    let mut quads = out.chunks_exact_mut(4);
+    let mut rows = w.chunks_exact(4 * n_in);
+    for (quad, rows4) in (&mut quads).zip(&mut rows) {
+        let (r0, rest) = rows4.split_at(n_in);
+        let (r1, rest) = rest.split_at(n_in);
+        let (r2, r3) = rest.split_at(n_in);
+        let mut s = [0i32; 4];
         for &h in hot {
-            if let Some(&wi) = row.get(usize::from(h)) {
-                sum = sum.wrapping_add(i32::from(wi as i8));
-            }
+            let h = usize::from(h);
+            s[0] = s[0].wrapping_add(v(r0, h));
+            s[1] = s[1].wrapping_add(v(r1, h));
+            s[2] = s[2].wrapping_add(v(r2, h));
+            s[3] = s[3].wrapping_add(v(r3, h));
         }
-        *acc = sum;
+        quad.copy_from_slice(&s);
+    }
+    let rest = rows.remainder().chunks_exact(n_in);
+    for (acc, row) in quads.into_remainder().iter_mut().zip(rest) {
+        *acc = hot.iter().fold(0i32, |s, &h| s.wrapping_add(v(row, usize::from(h))));
     }
 }
 
 /// See [`super::reference::conv_i8`]: each output is one contiguous dot product of the input
-/// rows `p .. p + k` (`k · c` values) with the filter.
+/// rows `p .. p + k` (`k · c` values) with the filter; on Armv7E-M with `dsp`,
+/// [`super::dsp::conv_i8`] computes two positions by two filters per pass.
 pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]) {
     let lo = (l + 1).saturating_sub(k);
     let span = k * c;
@@ -89,9 +105,90 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
     {
         return super::reference::conv_i8(x, c, l, w, k, out);
     }
-    let filters = out.len() / lo;
-    for (p, row) in out.chunks_exact_mut(filters).enumerate() {
+    #[cfg(all(target_arch = "arm", feature = "dsp"))]
+    super::dsp::conv_i8(x, c, l, w, k, out);
+    #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+    for (p, row) in out.chunks_exact_mut(out.len() / lo).enumerate() {
         rows_i8(&x[p * c..p * c + span], w, row);
+    }
+}
+
+/// See [`super::reference::max_pool_i8`]; on Armv7E-M with `dsp`, [`super::dsp::max_pool_i8`]
+/// takes four filters per instruction pair.
+pub fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
+    #[cfg(all(target_arch = "arm", feature = "dsp"))]
+    super::dsp::max_pool_i8(x, len, filters, pool, stride, out);
+    #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
+    super::reference::max_pool_i8(x, len, filters, pool, stride, out);
+}
+
+/// See [`super::reference::product_f32`]; on Arm with the `dsp` feature and a hard-float FPU,
+/// [`super::dsp::product_f32`] multiplies eight at a time (the same IEEE products).
+#[inline]
+pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
+    #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
+    super::dsp::product_f32(out, x, w);
+    #[cfg(not(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf")))]
+    super::reference::product_f32(out, x, w);
+}
+
+/// See [`super::reference::filterbank_f32`]; on Arm with the `dsp` feature and a hard-float
+/// FPU, [`super::dsp::filterbank_f32`] (the same operations, in one loop of instructions).
+#[inline]
+pub fn filterbank_f32(
+    sums: &mut BandSums,
+    spectrum: &[Complex32],
+    segment: &[u8],
+    rise: &[f32],
+    energies: &mut [f32],
+    bands: usize,
+) {
+    #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
+    super::dsp::filterbank_f32(sums, spectrum, segment, rise, energies, bands);
+    #[cfg(not(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf")))]
+    super::reference::filterbank_f32(sums, spectrum, segment, rise, energies, bands);
+}
+
+/// See [`super::reference::transpose`]: blocks of 4 × 4 bytes, read as four words and written
+/// as four, transposed with shifts and masks (row and column counts that are multiples of four;
+/// others go to the reference).
+pub fn transpose_i8(x: &[i8], rows: usize, cols: usize, out: &mut [i8]) {
+    if rows % 4 != 0 || cols % 4 != 0 || x.len() < rows * cols || out.len() < rows * cols {
+        return super::reference::transpose(x, rows, cols, out);
+    }
+    let x: &[u8] = bytemuck::cast_slice(x);
+    let out: &mut [u8] = bytemuck::cast_slice_mut(out);
+    let word = |b: &[u8]| match *b {
+        [a, b, c, d] => u32::from_le_bytes([a, b, c, d]),
+        _ => 0,
+    };
+    const LO: u32 = 0x00FF_00FF;
+    // Input rows four at a time; in them, columns four at a time, which are four output rows.
+    for (rb, quad) in x.chunks_exact(4 * cols).enumerate() {
+        let (r0, rest) = quad.split_at(cols);
+        let (r1, rest) = rest.split_at(cols);
+        let (r2, r3) = rest.split_at(cols);
+        let words = r0.chunks_exact(4).zip(r1.chunks_exact(4));
+        let words = words.zip(r2.chunks_exact(4)).zip(r3.chunks_exact(4));
+        for ((((a, b), c), d), dst) in words.zip(out.chunks_exact_mut(4 * rows)) {
+            let (a, b, c, d) = (word(a), word(b), word(c), word(d));
+            // Pairs of rows interleaved: [a0 b0 a2 b2], [a1 b1 a3 b3], the same for c and d.
+            let ab02 = (a & LO) | ((b & LO) << 8);
+            let ab13 = ((a >> 8) & LO) | (b & !LO);
+            let cd02 = (c & LO) | ((d & LO) << 8);
+            let cd13 = ((c >> 8) & LO) | (d & !LO);
+            let columns = [
+                (ab02 & 0xFFFF) | (cd02 << 16),
+                (ab13 & 0xFFFF) | (cd13 << 16),
+                (ab02 >> 16) | (cd02 & 0xFFFF_0000),
+                (ab13 >> 16) | (cd13 & 0xFFFF_0000),
+            ];
+            for (v, row) in columns.iter().zip(dst.chunks_exact_mut(rows)) {
+                if let Some(o) = row.get_mut(4 * rb..4 * rb + 4) {
+                    o.copy_from_slice(&v.to_le_bytes());
+                }
+            }
+        }
     }
 }
 

@@ -17,6 +17,64 @@ pub mod dsp;
 pub mod fast;
 pub mod reference;
 
+/// A complex FFT bin (`#[repr(C)] { re, im }`), as [`microfft`] returns them: the input of the
+/// filterbank kernels.
+pub use microfft::Complex32;
+
+/// The running sums of the MFSC filterbank over the bins of one frame, in bin order (see
+/// [`crate::mfsc`]'s filterbank): bin `k` lies in segment `s`, between the centres of bands
+/// `s − 1` and `s`, and adds `w·p` to band `s` (its rising edge) and `(1 − w)·p` to band `s − 1`
+/// (its falling edge). Segments only grow with the bin, so two sums hold the two bands the
+/// current segment `cur` feeds: `up` for band `cur`, `down` for band `cur − 1`. Each band's
+/// terms are added in bin order starting from 0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BandSums {
+    /// The segment of the bins being summed.
+    pub cur: usize,
+    /// Band `cur − 1` so far.
+    pub down: f32,
+    /// Band `cur` so far.
+    pub up: f32,
+}
+
+impl BandSums {
+    /// Before the first bin.
+    pub const START: BandSums = BandSums {
+        cur: 0,
+        down: 0.0,
+        up: 0.0,
+    };
+
+    /// Moves on to segment `next`: band `cur − 1` is complete (stored in `energies`), and band
+    /// `cur` too (stored, when `cur < bands`) unless `next` follows `cur`.
+    #[inline(always)]
+    pub fn close(&mut self, energies: &mut [f32], bands: usize, next: usize) {
+        if let Some(e) = self.cur.checked_sub(1).and_then(|b| energies.get_mut(b)) {
+            *e = self.down;
+        }
+        if next == self.cur + 1 {
+            self.down = self.up;
+        } else {
+            if let Some(e) = energies.get_mut(self.cur).filter(|_| self.cur < bands) {
+                *e = self.up;
+            }
+            self.down = 0.0;
+        }
+        self.up = 0.0;
+        self.cur = next;
+    }
+
+    /// Adds a bin of power `p`, in segment `seg`, weighing `w` towards its upper band.
+    #[inline(always)]
+    pub fn add(&mut self, energies: &mut [f32], bands: usize, seg: u8, w: f32, p: f32) {
+        if usize::from(seg) != self.cur {
+            self.close(energies, bands, usize::from(seg));
+        }
+        self.up += w * p;
+        self.down += (1.0 - w) * p;
+    }
+}
+
 /// Reads the `i`-th little-endian `f32` of `bytes` (0 when out of range).
 #[inline(always)]
 pub(crate) fn f32_at(bytes: &[u8], i: usize) -> f32 {
@@ -149,6 +207,19 @@ mod tests {
     }
 
     #[test]
+    fn transposes_agree() {
+        let mut rng = Lcg(5);
+        for (rows, cols) in [(28, 40), (4, 4), (8, 12), (3, 8), (6, 5), (1, 1)] {
+            let x: std::vec::Vec<i8> = (0..rows * cols).map(|_| rng.i8()).collect();
+            let (mut a, mut b) = (vec![0i8; rows * cols], vec![1i8; rows * cols]);
+            reference::transpose(&x, rows, cols, &mut a);
+            fast::transpose_i8(&x, rows, cols, &mut b);
+            assert_eq!(a, b, "{rows}×{cols}");
+            assert!((0..rows * cols).all(|i| a[(i % cols) * rows + i / cols] == x[i]));
+        }
+    }
+
+    #[test]
     fn kernels_never_panic_on_inconsistent_lengths() {
         let mut out = [0i32; 3];
         fast::dense_i8(&[1, 2], &[1, 2, 3], &mut out);
@@ -161,5 +232,8 @@ mod tests {
         let mut f = [0f32; 3];
         fast::dense_f32(&[1.0], &[0; 5], &mut f);
         fast::conv_f32(&[1.0], 1, 1, &[0; 5], 2, &mut f);
+        let mut b = [0i8; 3];
+        fast::transpose_i8(&[1; 16], 4, 4, &mut b);
+        fast::max_pool_i8(&[1; 5], 9, 4, 2, 2, &mut b);
     }
 }

@@ -1,6 +1,7 @@
 //! Reference kernels: the definitions, one output at a time, terms added in index order.
 
-use super::f32_at;
+use super::{BandSums, f32_at};
+use microfft::Complex32;
 
 /// `out[o] = Σᵢ x[i] · w[o][i]`, with `w` `[out][x.len()]` int8.
 pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
@@ -54,6 +55,61 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
             }
         }
         *acc = sum;
+    }
+}
+
+/// Max-pooling along positions of a `[len][filters]` map into `[pooled][filters]`,
+/// `pooled = (len − pool) / stride + 1` (one when `len < pool`): output `p` is the largest of
+/// rows `p · stride ..` (`pool` of them, or as many as there are).
+pub fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
+    let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
+    for (p, dst) in out
+        .chunks_exact_mut(filters.max(1))
+        .take(pooled)
+        .enumerate()
+    {
+        let start = p * stride;
+        dst.fill(i8::MIN);
+        for row in x.chunks_exact(filters.max(1)).skip(start).take(pool) {
+            for (y, &v) in dst.iter_mut().zip(row) {
+                *y = (*y).max(v);
+            }
+        }
+    }
+}
+
+/// `out[i] = x[i] · w[i]` over the shortest of the three (the MFSC window applied to a frame).
+pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
+    for ((o, &a), &b) in out.iter_mut().zip(x).zip(w) {
+        *o = a * b;
+    }
+}
+
+/// The MFSC filterbank over a run of bins: for each bin `k` (over the shortest of the three
+/// slices), its power `|spectrum[k]|² = re² + im²` added to `sums` with segment `segment[k]` and
+/// weight `rise[k]` ([`BandSums::add`]; completed bands go to `energies`).
+pub fn filterbank_f32(
+    sums: &mut BandSums,
+    spectrum: &[Complex32],
+    segment: &[u8],
+    rise: &[f32],
+    energies: &mut [f32],
+    bands: usize,
+) {
+    for ((c, &seg), &w) in spectrum.iter().zip(segment).zip(rise) {
+        sums.add(energies, bands, seg, w, c.re * c.re + c.im * c.im);
+    }
+}
+
+/// `[rows][cols]` → `[cols][rows]`: `out[c][r] = x[r][c]`.
+pub fn transpose<T: Copy>(x: &[T], rows: usize, cols: usize, out: &mut [T]) {
+    // Output row by output row: each is one column of `x`, read with a stride.
+    for (c, dst) in out.chunks_exact_mut(rows.max(1)).take(cols).enumerate() {
+        for (o, row) in dst.iter_mut().zip(x.chunks_exact(cols.max(1))) {
+            if let Some(&v) = row.get(c) {
+                *o = v;
+            }
+        }
     }
 }
 

@@ -5,6 +5,7 @@ use microfft::Complex32;
 use super::config::{ENERGY_FLOOR, Geometry, MAX_BANDS, MfscConfig, PREEMPHASIS};
 use super::filterbank::{self, NO_SEGMENT};
 use crate::Error;
+use crate::kernels::BandSums;
 
 /// One audio frame of MFSC values, handed to the caller's closure.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,6 +56,8 @@ pub struct Mfsc<const N: usize> {
     segment: [u8; N],
     /// Per bin: the weight towards the upper filter of its segment.
     rise: [f32; N],
+    /// The interior bins (`1 ≤ k < N/2`) inside the filterbank: `inside.0 .. inside.1`.
+    inside: (u16, u16),
     /// The last `N` pre-emphasised samples; sample `t` lives at `t mod N`.
     ring: [f32; N],
     /// FFT work buffer.
@@ -123,6 +126,7 @@ impl<const N: usize> Mfsc<N> {
             window: [0.0; N],
             segment: [NO_SEGMENT; N],
             rise: [0.0; N],
+            inside: (0, 0),
             ring: [0.0; N],
             fft: [0.0; N],
             energies: [0.0; MAX_BANDS],
@@ -159,6 +163,12 @@ impl<const N: usize> Mfsc<N> {
             f64::from(config.f_lo),
             f64::from(config.f_hi_hz()),
         );
+        // Segments are contiguous: the bins inside the filterbank form one run.
+        let half = N / 2;
+        let seg = self.segment.get(..half).unwrap_or(&[]);
+        let lo = seg.iter().position(|&s| s != NO_SEGMENT).unwrap_or(half);
+        let hi = seg.iter().rposition(|&s| s != NO_SEGMENT).map_or(lo, |k| k + 1);
+        self.inside = (lo as u16, hi as u16);
         self.geometry = geometry;
         self.ring = [0.0; N];
         self.fft = [0.0; N];
@@ -210,9 +220,7 @@ impl<const N: usize> Mfsc<N> {
         let mut emitted = 0;
         while !rest.is_empty() {
             let (now, later) = rest.split_at(self.wanted(rest.len()));
-            for &s in now {
-                self.ingest(f32::from(s) * (1.0 / 32768.0));
-            }
+            self.ingest_i16(now);
             rest = later;
             emitted += self.emit_if_complete(&mut on_frame);
         }
@@ -282,6 +290,26 @@ impl<const N: usize> Mfsc<N> {
         }
     }
 
+    /// [`ingest`](Self::ingest) of each of `samples` (divided by 32768), in straight runs of the
+    /// ring: the same values, with the ring position and the previous sample in registers.
+    fn ingest_i16(&mut self, samples: &[i16]) {
+        let mut prev = self.prev;
+        let mut at = self.pushed as usize & (N - 1);
+        let mut rest = samples;
+        while !rest.is_empty() {
+            let (run, later) = rest.split_at((N - at).min(rest.len()));
+            let slots = self.ring.get_mut(at..).unwrap_or(&mut []);
+            for (slot, &s) in slots.iter_mut().zip(run) {
+                let x = f32::from(s) * (1.0 / 32768.0);
+                *slot = x - PREEMPHASIS * prev;
+                prev = x;
+            }
+            (at, rest) = (0, later);
+        }
+        self.prev = prev;
+        self.pushed += samples.len() as u64;
+    }
+
     /// Pre-emphasises one sample into the ring.
     #[inline]
     fn ingest(&mut self, x: f32) {
@@ -346,14 +374,11 @@ impl<const N: usize> Mfsc<N> {
         let split = head.len().min(inside.len());
         let (in_head, in_tail) = inside.split_at_mut(split);
         let (w_head, w_tail) = window.split_at(split.min(window.len()));
-        for ((out, &x), &win) in in_head.iter_mut().zip(head).zip(w_head) {
-            *out = x * win;
-        }
-        for ((out, &x), &win) in in_tail.iter_mut().zip(tail).zip(w_tail) {
-            *out = x * win;
-        }
+        crate::kernels::fast::product_f32(in_head, head, w_head);
+        crate::kernels::fast::product_f32(in_tail, tail, w_tail);
         let bands = self.geometry.bands;
-        let energies = &mut self.energies;
+        // Bands no bin reaches stay 0 (the frame shows only the first `bands`).
+        let energies = self.energies.get_mut(..bands).unwrap_or(&mut []);
         energies.fill(0.0);
         let Some(spectrum) = rfft(&mut self.fft) else {
             return;
@@ -363,58 +388,20 @@ impl<const N: usize> Mfsc<N> {
         // segment feeds: `down` for band `cur − 1` (weights `1 − w`, its falling edge) and `up`
         // for band `cur` (weights `w`, its rising edge). Each band's terms are added in bin
         // order starting from 0, exactly as accumulating into `energies` would: the same bits.
-        /// Running sums of the bands the current segment `cur` feeds.
-        struct Sums {
-            cur: usize,
-            down: f32,
-            up: f32,
-        }
-        impl Sums {
-            /// Band `cur − 1` is complete, and band `cur` too unless `next` follows `cur`.
-            #[inline(always)]
-            fn close(&mut self, energies: &mut [f32], bands: usize, next: usize) {
-                if let Some(e) = self.cur.checked_sub(1).and_then(|b| energies.get_mut(b)) {
-                    *e = self.down;
-                }
-                if next == self.cur + 1 {
-                    self.down = self.up;
-                } else {
-                    if let Some(e) = energies.get_mut(self.cur).filter(|_| self.cur < bands) {
-                        *e = self.up;
-                    }
-                    self.down = 0.0;
-                }
-                self.up = 0.0;
-                self.cur = next;
-            }
-            #[inline(always)]
-            fn add(&mut self, energies: &mut [f32], bands: usize, seg: u8, w: f32, p: f32) {
-                if seg == NO_SEGMENT {
-                    return;
-                }
-                if usize::from(seg) != self.cur {
-                    self.close(energies, bands, usize::from(seg));
-                }
-                self.up += w * p;
-                self.down += (1.0 - w) * p;
-            }
-        }
         let nyquist = spectrum.first().map_or(0.0, |c| c.im);
         let half = N / 2;
+        // The interior bins inside the filterbank, each with a segment.
+        let (lo, hi) = (usize::from(self.inside.0), usize::from(self.inside.1));
         let (segment, rise) = (
-            self.segment.get(1..half).unwrap_or(&[]),
-            self.rise.get(1..half).unwrap_or(&[]),
+            self.segment.get(lo..hi).unwrap_or(&[]),
+            self.rise.get(lo..hi).unwrap_or(&[]),
         );
-        let interior = spectrum.get(1..half).unwrap_or(&[]);
-        let mut sums = Sums {
-            cur: 0,
-            down: 0.0,
-            up: 0.0,
-        };
-        for ((c, &seg), &w) in interior.iter().zip(segment).zip(rise) {
-            sums.add(energies, bands, seg, w, c.re * c.re + c.im * c.im);
-        }
-        if let (Some(&seg), Some(&w)) = (self.segment.get(half), self.rise.get(half)) {
+        let interior = spectrum.get(lo..hi).unwrap_or(&[]);
+        let mut sums = BandSums::START;
+        crate::kernels::fast::filterbank_f32(&mut sums, interior, segment, rise, energies, bands);
+        if let (Some(&seg), Some(&w)) = (self.segment.get(half), self.rise.get(half))
+            && seg != NO_SEGMENT
+        {
             sums.add(energies, bands, seg, w, nyquist * nyquist);
         }
         // The last segment's two bands (`close` to a segment that follows none).
