@@ -41,9 +41,11 @@
 //!
 //! ## Crate features
 //! - `defmt`: derives `defmt::Format` for the error and configuration types.
-//! - `dsp`: the int8 kernels use the Armv7E-M DSP instructions (`SMLAD`, `SXTB16`; Cortex-M4,
-//!   M7, M33 with DSP) through [`kernels::dsp`], the crate's only `unsafe` code; no effect on
-//!   other architectures.
+//! - `dsp`: the int8 kernels use the Armv7E-M DSP instructions (`SMLAD`, `SXTB16`, `SSUB8`
+//!   with `SEL`; Cortex-M4, M7, M33 with DSP), and on hard-float targets the MFSC window and
+//!   filterbank use hand-scheduled FPU loops (`VLDM`, `VSTM`), through [`kernels::dsp`], the
+//!   crate's only `unsafe` code; the same bits as without it, and no effect on other
+//!   architectures.
 //!
 //! ## Guarantees
 //! - Float maths go through `libm` and `core` only, so results do not depend on the platform's

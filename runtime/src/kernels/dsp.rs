@@ -1,24 +1,42 @@
-//! int8 dot products with the Armv7E-M DSP instructions (Cortex-M4, M7, M33 with DSP): `SXTB16`
-//! unpacks two of a word's four bytes into sign-extended halfwords, `SMLAD` multiplies two
-//! halfword pairs and adds both products to an accumulator — two multiply-accumulates per
-//! instruction. [`rows_i8`] computes three output rows per pass, so each input word is unpacked
-//! once for all three: per four inputs, 4 loads, 8 unpacks and 6 `SMLAD`s (1.5 instructions per
-//! multiply-accumulate; 1.58 with the loop branch, taken once per two words). The last one or
-//! two rows of a layer go one or two at a time.
+//! The kernels written with Armv7E-M instructions, each beside the portable kernel it matches
+//! bit for bit ([`super::reference`]).
+//!
+//! int8 dot products with the DSP instructions (Cortex-M4, M7, M33 with DSP): `SXTB16` unpacks
+//! two of a word's four bytes into sign-extended halfwords, `SMLAD` multiplies two halfword
+//! pairs and adds both products to an accumulator — two multiply-accumulates per instruction.
+//! - [`rows_i8`] (dense layers) computes three output rows per pass, so each input word is
+//!   unpacked once for all three: per four inputs, 4 loads, 8 unpacks and 6 `SMLAD`s (1.5
+//!   instructions per multiply-accumulate; 1.58 with the loop branch, taken once per two words).
+//!   The last one or two rows of a layer go one or two at a time.
+//! - [`conv_i8`] (convolutions) computes two positions by two filters per pass, since the
+//!   windows of neighbouring positions are in the input too: per word of each, 4 loads, 8
+//!   unpacks and 8 `SMLAD`s for 16 multiply-accumulates (1.31 with the loop), in one `asm!`
+//!   block that runs all the filter pairs of a position pair and uses 14 registers.
+//! - [`max_pool_i8`]: `SSUB8` and `SEL` take the bytewise maximum of two words, four filters
+//!   per instruction pair.
+//!
+//! On hard-float targets, two loops of the MFSC front-end in FPU instructions, each operation the
+//! portable kernel's (IEEE single precision, no fused multiply-add), in its order:
+//! `product_f32` (the window, [`super::reference::product_f32`]: `VLDMIA` of eight samples and
+//! eight weights, eight `VMUL`, one `VSTMIA`) and `filterbank_f32` (power and the two band
+//! sums of [`super::reference::filterbank_f32`], 12 instructions per bin). Both exist only in
+//! Arm builds.
 //!
 //! On x86-64, [`x86`] runs the portable row loop compiled for AVX2 or AVX-512 when the processor
 //! has them.
 //!
-//! This is the one module of the crate with `unsafe` code: on Arm all of it `asm!`, the three
-//! instructions as single-instruction statements with no memory access, and the inner word loops
-//! of the two- and three-row dot products, which read only the slices they are given. Each block
-//! has its `// SAFETY:` comment, and all of it is built only for `target_arch = "arm"` with the
-//! `dsp` feature; on x86-64, the calls of the AVX2- and AVX-512-compiled loops after run-time
-//! detection. Elsewhere the same functions are written out in plain Rust ([`sxtb16`],
-//! [`smlad`]), so the kernel's structure is tested on any host against [`super::reference`]; on
-//! the device the firmware example checks the instructions themselves against the reference, and
-//! its whole log against the host's, bit for bit. `SMLAD`'s additions wrap (they only set the Q
-//! flag on overflow), like the reference's `wrapping_add`: the results are identical.
+//! This is the one module of the crate with `unsafe` code: on Arm all of it `asm!`, the
+//! instructions as single-instruction statements with no memory access, and loops that read
+//! (and for the convolution, window and filterbank, write) only the slices they are given. Each
+//! block has its `// SAFETY:` comment, and all of it is built only for `target_arch = "arm"`
+//! with the `dsp` feature (the FPU loops also need `target_abi = "eabihf"`); on x86-64, the
+//! calls of the AVX2- and AVX-512-compiled loops after run-time detection. Elsewhere the int8
+//! functions are written out in plain Rust ([`sxtb16`], [`smlad`], [`max_i8x4`]), so the
+//! kernels' structure is tested on any host against [`super::reference`]; on the device the
+//! firmware example checks the instructions themselves against the reference (the FPU loops too,
+//! by their bits), and its whole log against the host's, bit for bit. `SMLAD`'s additions wrap
+//! (they only set the Q flag on overflow), like the reference's `wrapping_add`: the results are
+//! identical.
 
 /// `SXTB16 x`: bytes 0 and 2 of `x`, sign-extended to the low and high halfwords.
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
@@ -511,10 +529,11 @@ fn block_rows(x0: &[u8], x1: &[u8], w: &[u8], span: usize, o0: &mut [i32], o1: &
 
 /// What [`super::reference::conv_i8`] computes (valid, stride 1, position-major; `x` `[l][c]`,
 /// `w` `[filters][k][c]`, `out` `[l − k + 1][filters]`), two positions by two filters per pass
-/// ([`block_rows`]): the windows of positions `p` and `p + 1` are `c` bytes apart in `x`. An odd last
-/// filter goes through [`dot2`] with the two windows as its rows, an odd last position through
-/// [`rows_i8`]. Lengths as the caller ([`super::fast::conv_i8`]) checks them: `x` is `c · l`
-/// bytes, `w` holds `out.len() / (l − k + 1)` filters; other lengths compute over what is there.
+/// (`block_rows`): the windows of positions `p` and `p + 1` are `c` bytes apart in `x`, and each
+/// input word and each filter word is unpacked once for two products. An odd last filter goes
+/// through `dot2` with the two windows as its rows, an odd last position through [`rows_i8`].
+/// Lengths as the caller ([`super::fast::conv_i8`]) checks them: `x` is `c · l` bytes, `w` holds
+/// `out.len() / (l − k + 1)` filters; other lengths compute over what is there.
 pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]) {
     let lo = (l + 1).saturating_sub(k);
     let span = k * c;
@@ -612,7 +631,7 @@ pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
 /// a `LDRB` of its segment, one `VLDMIA` for the complex bin and one for its weight, the power
 /// (`VMUL`, `VMLA`), `1 − w` (`VSUB`) and the two sums (`VMLA`, `VMLA`), and the loop (12
 /// instructions; the compiler's loop takes about 15). A change of segment branches to
-/// [`BandSums::close`] written out in instructions. `VMLA.F32` on this FPU rounds the product
+/// [`super::BandSums::close`] written out in instructions. `VMLA.F32` on this FPU rounds the product
 /// before adding (it is not fused), like Rust's `a + b * c`: each operation is the reference's,
 /// in its order, so the bits are the same.
 #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
@@ -708,7 +727,14 @@ pub fn filterbank_f32(
 /// What [`super::reference::max_pool_i8`] computes, four filters at a time with [`max_i8x4`]
 /// (filter counts that are multiples of four; others go to the reference): each output word is
 /// the maximum of its `pool` input words, kept in a register.
-pub fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
+pub fn max_pool_i8(
+    x: &[i8],
+    len: usize,
+    filters: usize,
+    pool: usize,
+    stride: usize,
+    out: &mut [i8],
+) {
     if filters == 0 || filters % 4 != 0 {
         return super::reference::max_pool_i8(x, len, filters, pool, stride, out);
     }
@@ -871,7 +897,13 @@ mod tests {
         let mut s = 0x2545_F491u32;
         // (length, filters, pool, stride): the tiny preset's layers, a length shorter than the
         // pool, uneven ends, a filter count the word path does not take.
-        for (len, f, pool, stride) in [(34, 16, 4, 2), (12, 32, 2, 2), (3, 8, 4, 2), (9, 4, 3, 3), (7, 6, 2, 1)] {
+        for (len, f, pool, stride) in [
+            (34usize, 16, 4, 2),
+            (12, 32, 2, 2),
+            (3, 8, 4, 2),
+            (9, 4, 3, 3),
+            (7, 6, 2, 1),
+        ] {
             let x: std::vec::Vec<i8> = (0..len * f)
                 .map(|_| {
                     s ^= s << 13;
@@ -880,12 +912,20 @@ mod tests {
                     s as i8
                 })
                 .collect();
-            let pooled = (len as usize).saturating_sub(pool) / stride + 1;
+            let pooled = len.saturating_sub(pool) / stride + 1;
             let (mut a, mut b) = (vec![1i8; pooled * f + 3], vec![2i8; pooled * f + 3]);
             super::super::reference::max_pool_i8(&x, len, f, pool, stride, &mut a);
             max_pool_i8(&x, len, f, pool, stride, &mut b);
-            assert_eq!(a[..pooled * f], b[..pooled * f], "{len} {f} {pool} {stride}");
-            assert_eq!(b[pooled * f..], [2, 2, 2], "nothing written past the pooled rows");
+            assert_eq!(
+                a[..pooled * f],
+                b[..pooled * f],
+                "{len} {f} {pool} {stride}"
+            );
+            assert_eq!(
+                b[pooled * f..],
+                [2, 2, 2],
+                "nothing written past the pooled rows"
+            );
         }
     }
 

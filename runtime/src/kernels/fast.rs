@@ -87,7 +87,9 @@ pub fn one_hot_i8(hot: &[u16], w: &[u8], n_in: usize, out: &mut [i32]) {
     }
     let rest = rows.remainder().chunks_exact(n_in);
     for (acc, row) in quads.into_remainder().iter_mut().zip(rest) {
-        *acc = hot.iter().fold(0i32, |s, &h| s.wrapping_add(v(row, usize::from(h))));
+        *acc = hot
+            .iter()
+            .fold(0i32, |s, &h| s.wrapping_add(v(row, usize::from(h))));
     }
 }
 
@@ -115,7 +117,14 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
 
 /// See [`super::reference::max_pool_i8`]; on Armv7E-M with `dsp`, [`super::dsp::max_pool_i8`]
 /// takes four filters per instruction pair.
-pub fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
+pub fn max_pool_i8(
+    x: &[i8],
+    len: usize,
+    filters: usize,
+    pool: usize,
+    stride: usize,
+    out: &mut [i8],
+) {
     #[cfg(all(target_arch = "arm", feature = "dsp"))]
     super::dsp::max_pool_i8(x, len, filters, pool, stride, out);
     #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
@@ -123,7 +132,7 @@ pub fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: us
 }
 
 /// See [`super::reference::product_f32`]; on Arm with the `dsp` feature and a hard-float FPU,
-/// [`super::dsp::product_f32`] multiplies eight at a time (the same IEEE products).
+/// `dsp::product_f32` (Arm builds only) multiplies eight at a time (the same IEEE products).
 #[inline]
 pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
     #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
@@ -133,7 +142,8 @@ pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
 }
 
 /// See [`super::reference::filterbank_f32`]; on Arm with the `dsp` feature and a hard-float
-/// FPU, [`super::dsp::filterbank_f32`] (the same operations, in one loop of instructions).
+/// FPU, `dsp::filterbank_f32` (Arm builds only: the same operations, in one loop of
+/// instructions).
 #[inline]
 pub fn filterbank_f32(
     sums: &mut BandSums,

@@ -61,7 +61,14 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
 /// Max-pooling along positions of a `[len][filters]` map into `[pooled][filters]`,
 /// `pooled = (len − pool) / stride + 1` (one when `len < pool`): output `p` is the largest of
 /// rows `p · stride ..` (`pool` of them, or as many as there are).
-pub fn max_pool_i8(x: &[i8], len: usize, filters: usize, pool: usize, stride: usize, out: &mut [i8]) {
+pub fn max_pool_i8(
+    x: &[i8],
+    len: usize,
+    filters: usize,
+    pool: usize,
+    stride: usize,
+    out: &mut [i8],
+) {
     let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
     for (p, dst) in out
         .chunks_exact_mut(filters.max(1))

@@ -167,7 +167,10 @@ impl<const N: usize> Mfsc<N> {
         let half = N / 2;
         let seg = self.segment.get(..half).unwrap_or(&[]);
         let lo = seg.iter().position(|&s| s != NO_SEGMENT).unwrap_or(half);
-        let hi = seg.iter().rposition(|&s| s != NO_SEGMENT).map_or(lo, |k| k + 1);
+        let hi = seg
+            .iter()
+            .rposition(|&s| s != NO_SEGMENT)
+            .map_or(lo, |k| k + 1);
         self.inside = (lo as u16, hi as u16);
         self.geometry = geometry;
         self.ring = [0.0; N];
