@@ -11,7 +11,7 @@
 //! nothing.
 
 use crate::Error;
-use crate::kernels::{f32_at, fast, i32_at};
+use crate::kernels::{f32_at, fast, i32_at, reference};
 use crate::model::{Dense, Model, Params, Precision, requantizer, stored_requantizer};
 use crate::phones::PHONE_COUNT;
 
@@ -311,31 +311,6 @@ fn dense_f32(layer: &Dense<'_>, x: &[f32], out: &mut [f32]) {
     activate_f32(bias, &mut out[..n], n);
 }
 
-/// [`fast::max_pool_i8`] in `f32`.
-fn max_pool_f32(
-    x: &[f32],
-    len: usize,
-    filters: usize,
-    pool: usize,
-    stride: usize,
-    out: &mut [f32],
-) {
-    let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
-    for (p, dst) in out
-        .chunks_exact_mut(filters.max(1))
-        .take(pooled)
-        .enumerate()
-    {
-        let start = p * stride;
-        dst.fill(f32::NEG_INFINITY);
-        for row in x.chunks_exact(filters.max(1)).skip(start).take(pool) {
-            for (y, &v) in dst.iter_mut().zip(row) {
-                *y = y.max(v);
-            }
-        }
-    }
-}
-
 /// The `f32` forward pass (the reference path; the model must be an `f32` model). Arguments as
 /// [`forward_i8`]'s, with the z-scored MFSC window in `f32`.
 pub fn forward_f32(
@@ -379,7 +354,7 @@ pub fn forward_f32(
     if model.arch().uses_audio() {
         let mut channels = d.audio_rows;
         let mut len = d.bands;
-        crate::kernels::reference::transpose(audio, channels, len, &mut c[..channels * len]);
+        reference::transpose(audio, channels, len, &mut c[..channels * len]);
         for (i, conv) in net.conv.iter().enumerate() {
             let (weights, bias) = f32_params(&conv.params);
             let conv_len = d.conv_lengths[2 * i];
@@ -393,14 +368,13 @@ pub fn forward_f32(
                 &mut b[..n],
             );
             activate_f32(bias, &mut b[..n], conv.filters as usize);
-            max_pool_f32(
-                &b[..n],
+            let shape = [
                 conv_len,
                 conv.filters as usize,
                 usize::from(conv.pool),
                 usize::from(conv.stride),
-                c,
-            );
+            ];
+            reference::max_pool(&b[..n], shape, c, f32::NEG_INFINITY, f32::max);
             channels = conv.filters as usize;
             len = d.conv_lengths[2 * i + 1];
         }

@@ -1,12 +1,13 @@
-//! The kernels the network runs. Same results as [`super::reference`], bit for bit.
+//! The kernels the network and the MFSC front-end run. Same results as [`super::reference`], bit
+//! for bit.
 //!
 //! int8: every output is one contiguous dot product ([`dot_i8`]: 32 independent lanes, which
-//! compilers vectorise into multiply-add instructions; on Armv7E-M with the `dsp` feature,
-//! [`super::dsp::rows_i8`], three rows per pass with `SMLAD`), dense rows and convolution windows
-//! alike (the position-major convolution layout makes each window contiguous). Integer sums wrap like
-//! the reference's (they cannot overflow for the layer sizes the loader accepts), so lane order
-//! does not matter. `f32`: four dense rows per pass over the input, each row's terms still added
-//! in order, so the results are the reference's bits.
+//! compilers vectorise into multiply-add instructions), dense rows and convolution windows alike
+//! (the position-major convolution layout makes each window contiguous). On Armv7E-M with the
+//! `dsp` feature, [`super::dsp`]: dense layers three rows per pass with `SMLAD`, convolutions two
+//! positions by two filters. Integer sums wrap like the reference's (they cannot overflow for the
+//! layer sizes the loader accepts), so lane order does not matter. `f32`: four dense rows per pass
+//! over the input, each row's terms still added in order, so the results are the reference's bits.
 
 use super::{BandSums, f32_at};
 use microfft::Complex32;

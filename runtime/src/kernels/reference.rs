@@ -69,6 +69,17 @@ pub fn max_pool_i8(
     stride: usize,
     out: &mut [i8],
 ) {
+    max_pool(x, [len, filters, pool, stride], out, i8::MIN, Ord::max);
+}
+
+/// [`max_pool_i8`] for any element: `lowest` where no row reaches, `max` to combine.
+pub fn max_pool<T: Copy>(
+    x: &[T],
+    [len, filters, pool, stride]: [usize; 4],
+    out: &mut [T],
+    lowest: T,
+    max: impl Fn(T, T) -> T,
+) {
     let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
     for (p, dst) in out
         .chunks_exact_mut(filters.max(1))
@@ -76,10 +87,10 @@ pub fn max_pool_i8(
         .enumerate()
     {
         let start = p * stride;
-        dst.fill(i8::MIN);
+        dst.fill(lowest);
         for row in x.chunks_exact(filters.max(1)).skip(start).take(pool) {
             for (y, &v) in dst.iter_mut().zip(row) {
-                *y = (*y).max(v);
+                *y = max(*y, v);
             }
         }
     }
