@@ -406,10 +406,11 @@ macro_rules! block_step {
     };
 }
 
-/// Two convolution positions by every pair of filters: `o0[f] = x0 · w[f]` and
-/// `o1[f] = x1 · w[f]` for the filters `f < 2 · pairs` of `w` (`[filters][span]`), over the
-/// whole words of the first `span` bytes (`words`, at least one; the caller adds any last bytes),
-/// `pairs = min(o0.len(), o1.len()) / 2`, limited to the filters `w` holds.
+/// Two convolution positions by every pair of filters. With `x0 = x[.. span]` and
+/// `x1 = x[c .. c + span]` (the two positions' windows) and `w` `[filters][span]`:
+/// `out[f] = x0 · w[f]` and `out[filters + f] = x1 · w[f]` for `f < 2 · pairs`, over the whole
+/// words of the windows (`words`, at least one; the caller adds any last bytes). Only whole
+/// pairs that `x`, `w` and `out` hold are computed, and `2 · pairs ≤ filters`.
 ///
 /// One `asm!` block for all the filter pairs: per pair, the accumulators are cleared, the word
 /// loop runs two steps per pass ([`block_step!`], 20 instructions for 16 multiply-accumulates;
@@ -421,33 +422,34 @@ macro_rules! block_step {
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
 #[inline(always)]
 #[allow(unsafe_code)]
-fn block_rows(x0: &[u8], x1: &[u8], w: &[u8], span: usize, o0: &mut [i32], o1: &mut [i32]) {
-    let words = x0.len().min(x1.len()).min(span) / 4;
-    let pairs = (o0.len().min(o1.len()) / 2).min(w.len().checked_div(2 * span).unwrap_or(0));
+fn block_rows(x: &[u8], c: usize, w: &[u8], span: usize, out: &mut [i32], filters: usize) {
+    let words = x.len().saturating_sub(c).min(span) / 4;
+    let pairs = (filters / 2)
+        .min(out.len().saturating_sub(filters) / 2)
+        .min(w.len().checked_div(2 * span).unwrap_or(0));
     if words == 0 || pairs == 0 {
         return;
     }
-    let xp = x0.as_ptr();
-    let cs = (x1.as_ptr() as usize).wrapping_sub(xp as usize);
+    let xp = x.as_ptr();
     let wp = w.as_ptr();
     let end = wp.wrapping_add(4 * words);
-    let op = o0.as_mut_ptr();
-    let os = (o1.as_ptr() as usize).wrapping_sub(op as usize);
-    // SAFETY: reads: for each pair `m < pairs`, `words` whole words from `x0` (at `r0`), `x1` (at
-    // `r0 + r1`), and filters `2m` and `2m + 1` of `w` (at `r2 = w + 2m · span` and `r2 + r3`),
-    // where `4 · words ≤ span` and `2 · pairs · span ≤ w.len()`, and `x0`, `x1` are at least
-    // `4 · words` bytes long (all computed above; offsets wrap like the address arithmetic, so
-    // `r0 + r1` is `x1`'s start whichever comes first). Unaligned word loads are architectural
-    // on Armv7-M (`LDR`). Writes: `o0[2m]`, `o0[2m + 1]` (at `[sp]`, advanced by 8 per pair) and
-    // the same two of `o1` (`[sp, #24]` bytes further), `2 · pairs ≤` both lengths; and the
-    // 32 bytes the block pushes below `sp` and pops before it ends. No operand is in `r6`, `r7` or
-    // `r9` (all operands name their registers); those three are pushed first and popped last, so
-    // the block returns with them and `sp` as it found them. Only the declared registers and the
-    // flags change besides.
+    let op = out.as_mut_ptr();
+    let os = 4 * filters;
+    // SAFETY: reads: for each pair `m < pairs`, `words` whole words of `x` from `r0 = x` and
+    // from `r0 + r1 = x + c`, where `c + 4 · words ≤ x.len()`, and of filters `2m` and `2m + 1` of
+    // `w` (at `r2 = w + 2m · span` and `r2 + r3`), where `4 · words ≤ span` and
+    // `2 · pairs · span ≤ w.len()` (all computed above). Unaligned word loads are architectural
+    // on Armv7-M (`LDR`). Writes: `out[2m]`, `out[2m + 1]` (at `[sp]`, advanced by 8 per pair)
+    // and `out[filters + 2m]`, `out[filters + 2m + 1]` (`[sp, #24]` = `4 · filters` bytes
+    // further), where `filters + 2 · pairs ≤ out.len()`; and the 32 bytes the block pushes below
+    // `sp` and pops before it ends. No operand is in `r6`, `r7` or `r9` (all operands name their
+    // registers); those three are pushed first and popped last, so the block returns with them
+    // and `sp` as it found them. Only the declared registers and the flags change besides.
     unsafe {
         core::arch::asm!(
-            // [sp]: o0 pointer, [sp, #4]: pairs left, [sp, #16]: end of the current filter
-            // `2m`'s first `4 · words` bytes, [sp, #24]: o1 − o0, [sp, #28]: 4 · words.
+            // [sp]: where the pair's first sum goes, [sp, #4]: pairs left, [sp, #16]: end of
+            // the current filter `2m`'s first `4 · words` bytes, [sp, #24]: `4 · filters` (the
+            // second position's sums are that far on), [sp, #28]: `4 · words`.
             "push {{r4, r5, r6, r7, r8, r9, r10, r11}}",
             "1:",
             "mov r10, #0",
@@ -492,7 +494,7 @@ fn block_rows(x0: &[u8], x1: &[u8], w: &[u8], span: usize, o0: &mut [i32], o1: &
             "bne 1b",
             "pop {{r4, r5, r6, r7, r8, r9, r10, r11}}",
             inout("r0") xp => _,
-            in("r1") cs,
+            in("r1") c,
             inout("r2") wp => _,
             in("r3") span,
             inout("r4") op => _,
@@ -509,11 +511,13 @@ fn block_rows(x0: &[u8], x1: &[u8], w: &[u8], span: usize, o0: &mut [i32], o1: &
 /// [`block_rows`] in plain Rust (hosts, and Arm builds without `dsp`).
 #[cfg(not(all(target_arch = "arm", feature = "dsp")))]
 #[inline(always)]
-fn block_rows(x0: &[u8], x1: &[u8], w: &[u8], span: usize, o0: &mut [i32], o1: &mut [i32]) {
-    let words = x0.len().min(x1.len()).min(span) / 4;
-    if words == 0 {
+fn block_rows(x: &[u8], c: usize, w: &[u8], span: usize, out: &mut [i32], filters: usize) {
+    let words = x.len().saturating_sub(c).min(span) / 4;
+    let (x0, x1) = (x, x.get(c..).unwrap_or(&[]));
+    if words == 0 || filters > out.len() {
         return;
     }
+    let (o0, o1) = out.split_at_mut(filters);
     let outs = o0.chunks_exact_mut(2).zip(o1.chunks_exact_mut(2));
     for (f, (a, b)) in w.chunks_exact(2 * span).zip(outs) {
         let (w0, w1) = f.split_at(span);
@@ -547,16 +551,17 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
     let even = filters / 2 * 2;
     let mut pairs = out[..lo * filters].chunks_exact_mut(2 * filters);
     for (q, rows) in (&mut pairs).enumerate() {
+        // Both positions' windows: `x0` and `x1`, `c` bytes apart.
+        let both = xb.get(2 * q * c..(2 * q + 1) * c + span).unwrap_or(&[]);
         let (x0, x1) = (window(2 * q), window(2 * q + 1));
+        if whole == 0 {
+            rows.fill(0);
+        } else {
+            block_rows(both, c, w, span, rows, filters);
+        }
         let (o0, o1) = rows.split_at_mut(filters);
         let (o0, last0) = o0.split_at_mut(even);
         let (o1, last1) = o1.split_at_mut(even);
-        if whole == 0 {
-            o0.fill(0);
-            o1.fill(0);
-        } else {
-            block_rows(x0, x1, w, span, o0, o1);
-        }
         // The last bytes of windows that are not whole words.
         if whole < span {
             for ((a, b), f) in o0.iter_mut().zip(o1.iter_mut()).zip(w.chunks_exact(span)) {
