@@ -286,7 +286,7 @@ fn f32_check() -> Result<u32, Failure> {
         cases += 1;
     }
     // Segments that only grow, some empty (gaps), some past the last band.
-    let (mut spectrum, mut rise) = ([Complex32::new(0.0, 0.0); 128], [0f32; 128]);
+    let (mut spectrum, mut rise) = ([Complex32::new(0.0, 0.0); 128], [[0f32; 2]; 128]);
     for (bins, bands, gap) in
         core::hint::black_box([(128usize, 24usize, 0u32), (128, 24, 3), (60, 12, 1)])
     {
@@ -295,8 +295,11 @@ fn f32_check() -> Result<u32, Failure> {
         for (c, p) in spectrum.iter_mut().zip(parts.chunks_exact(2)) {
             *c = Complex32::new(p[0], p[1]);
         }
-        fill_real(&mut rise, &mut next);
-        rise.iter_mut().for_each(|w| *w += 0.5);
+        let mut w = [0f32; 128];
+        fill_real(&mut w, &mut next);
+        for (pair, &w) in rise.iter_mut().zip(&w) {
+            *pair = [w + 0.5, 0.5 - w];
+        }
         let mut segment = [0u8; 128];
         let mut s = 0u32;
         for (k, g) in segment.iter_mut().enumerate().take(bins) {

@@ -19,7 +19,7 @@
 //! portable kernel's (IEEE single precision, no fused multiply-add), in its order:
 //! `product_f32` (the window, [`super::reference::product_f32`]: `VLDMIA` of eight samples and
 //! eight weights, eight `VMUL`, one `VSTMIA`) and `filterbank_f32` (power and the two band
-//! sums of [`super::reference::filterbank_f32`], 12 instructions per bin). Both exist only in
+//! sums of [`super::reference::filterbank_f32`], 11 instructions per bin). Both exist only in
 //! Arm builds.
 //!
 //! On x86-64, [`x86`] runs the portable row loop compiled for AVX2 or AVX-512 when the processor
@@ -633,37 +633,37 @@ pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
 }
 
 /// What [`super::reference::filterbank_f32`] computes, bin by bin in one `asm!` loop: per bin,
-/// a `LDRB` of its segment, one `VLDMIA` for the complex bin and one for its weight, the power
-/// (`VMUL`, `VMLA`), `1 − w` (`VSUB`) and the two sums (`VMLA`, `VMLA`), and the loop (12
-/// instructions; the compiler's loop takes about 15). A change of segment branches to
-/// [`super::BandSums::close`] written out in instructions. `VMLA.F32` on this FPU rounds the product
-/// before adding (it is not fused), like Rust's `a + b * c`: each operation is the reference's,
-/// in its order, so the bits are the same.
+/// a `LDRB` of its segment, one `VLDMIA` for the complex bin and one for its two weights
+/// (`w`, `1 − w`), the power (`VMUL`, `VMLA`) and the two sums (`VMLA`, `VMLA`), and the loop
+/// (11 instructions; the compiler's loop took about 15). A change of segment branches to
+/// [`super::BandSums::close`] written out in instructions. `VMLA.F32` on this FPU rounds the
+/// product before adding (it is not fused), like Rust's `a + b * c`: each operation is the
+/// reference's, in its order, so the bits are the same.
 #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
 #[allow(unsafe_code)]
 pub fn filterbank_f32(
     sums: &mut super::BandSums,
     spectrum: &[microfft::Complex32],
     segment: &[u8],
-    rise: &[f32],
+    weights: &[[f32; 2]],
     energies: &mut [f32],
     bands: usize,
 ) {
-    let n = spectrum.len().min(segment.len()).min(rise.len());
+    let n = spectrum.len().min(segment.len()).min(weights.len());
     if n == 0 {
         return;
     }
     let (mut cur, mut up, mut down) = (sums.cur, sums.up, sums.down);
     let (lim1, lim2) = (energies.len(), bands.min(energies.len()));
     // SAFETY: the loop reads `n` segments from `segment` (bytes), `n` complex bins from
-    // `spectrum` (`Complex32` is `#[repr(C)] { re, im }`: two `f32`) and `n` weights from `rise`,
+    // `spectrum` (`Complex32` is `#[repr(C)] { re, im }`: two `f32`) and `n` pairs from `weights`,
     // all at least `n` long (computed above), with `VLDM` on the word-aligned `f32` data. It
     // writes `energies[cur − 1]` only when `cur − 1 < energies.len()` and `energies[cur]` only
     // when `cur < min(bands, energies.len())`, as the reference. Only the declared registers
     // (`s0`–`s8` among them) and the flags change; no stack.
     unsafe {
         core::arch::asm!(
-            // `up` and `down` arrive in `t` and `a`; `s7` = 1, `s8` = +0.
+            // `up` and `down` arrive in `t` and `a`; `s8` = +0.
             "vmov s5, {t}",
             "vmov s6, {a}",
             "vmov.f32 s7, #1.0",
@@ -671,15 +671,14 @@ pub fn filterbank_f32(
             "2:",
             "ldrb {t}, [{gp}], #1",
             "vldmia {sp}!, {{s0, s1}}",
-            "vldmia {wp}!, {{s2}}",
+            "vldmia {wp}!, {{s2, s3}}",
             "cmp {t}, {cur}",
             "bne 5f",
             "3:",
-            "vmul.f32 s3, s0, s0",
-            "vmla.f32 s3, s1, s1",
-            "vsub.f32 s4, s7, s2",
-            "vmla.f32 s5, s2, s3",
-            "vmla.f32 s6, s4, s3",
+            "vmul.f32 s4, s0, s0",
+            "vmla.f32 s4, s1, s1",
+            "vmla.f32 s5, s2, s4",
+            "vmla.f32 s6, s3, s4",
             "subs {n}, {n}, #1",
             "bne 2b",
             "b 9f",
@@ -713,7 +712,7 @@ pub fn filterbank_f32(
             "vmov {a}, s6",
             gp = inout(reg) segment.as_ptr() => _,
             sp = inout(reg) spectrum.as_ptr() => _,
-            wp = inout(reg) rise.as_ptr() => _,
+            wp = inout(reg) weights.as_ptr() => _,
             n = inout(reg) n => _,
             cur = inout(reg) cur,
             ep = in(reg) energies.as_mut_ptr(),

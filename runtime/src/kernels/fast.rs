@@ -150,14 +150,14 @@ pub fn filterbank_f32(
     sums: &mut BandSums,
     spectrum: &[Complex32],
     segment: &[u8],
-    rise: &[f32],
+    weights: &[[f32; 2]],
     energies: &mut [f32],
     bands: usize,
 ) {
     #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
-    super::dsp::filterbank_f32(sums, spectrum, segment, rise, energies, bands);
+    super::dsp::filterbank_f32(sums, spectrum, segment, weights, energies, bands);
     #[cfg(not(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf")))]
-    super::reference::filterbank_f32(sums, spectrum, segment, rise, energies, bands);
+    super::reference::filterbank_f32(sums, spectrum, segment, weights, energies, bands);
 }
 
 /// See [`super::reference::transpose`]: blocks of 4 × 4 bytes, read as four words and written

@@ -64,14 +64,22 @@ impl BandSums {
         self.cur = next;
     }
 
-    /// Adds a bin of power `p`, in segment `seg`, weighing `w` towards its upper band.
+    /// Adds a bin of power `p`, in segment `seg`, weighing `w` towards its upper band and
+    /// `fall` (`1 − w`, computed by the caller) towards its lower one.
     #[inline(always)]
-    pub fn add(&mut self, energies: &mut [f32], bands: usize, seg: u8, w: f32, p: f32) {
+    pub fn add(
+        &mut self,
+        energies: &mut [f32],
+        bands: usize,
+        seg: u8,
+        [w, fall]: [f32; 2],
+        p: f32,
+    ) {
         if usize::from(seg) != self.cur {
             self.close(energies, bands, usize::from(seg));
         }
         self.up += w * p;
-        self.down += (1.0 - w) * p;
+        self.down += fall * p;
     }
 }
 

@@ -105,16 +105,16 @@ pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
 
 /// The MFSC filterbank over a run of bins: for each bin `k` (over the shortest of the three
 /// slices), its power `|spectrum[k]|² = re² + im²` added to `sums` with segment `segment[k]` and
-/// weight `rise[k]` ([`BandSums::add`]; completed bands go to `energies`).
+/// weights `weights[k]` = `(w, 1 − w)` ([`BandSums::add`]; completed bands go to `energies`).
 pub fn filterbank_f32(
     sums: &mut BandSums,
     spectrum: &[Complex32],
     segment: &[u8],
-    rise: &[f32],
+    weights: &[[f32; 2]],
     energies: &mut [f32],
     bands: usize,
 ) {
-    for ((c, &seg), &w) in spectrum.iter().zip(segment).zip(rise) {
+    for ((c, &seg), &w) in spectrum.iter().zip(segment).zip(weights) {
         sums.add(energies, bands, seg, w, c.re * c.re + c.im * c.im);
     }
 }

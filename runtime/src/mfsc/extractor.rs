@@ -54,8 +54,10 @@ pub struct Mfsc<const N: usize> {
     window: [f32; N],
     /// Per bin `k = 0..=N/2`: its filterbank segment (see `filterbank`).
     segment: [u8; N],
-    /// Per bin: the weight towards the upper filter of its segment.
-    rise: [f32; N],
+    /// Per bin `1 ≤ k < N/2`: `weights[2k]` = `w`, the weight towards the upper filter of its
+    /// segment, and `weights[2k + 1]` = `1 − w` (so one load fetches both). Pair 0 would be the
+    /// DC bin's, which weighs nothing; it holds the Nyquist bin's (`N/2`) instead.
+    weights: [f32; N],
     /// The interior bins (`1 ≤ k < N/2`) inside the filterbank: `inside.0 .. inside.1`.
     inside: (u16, u16),
     /// The last `N` pre-emphasised samples; sample `t` lives at `t mod N`.
@@ -125,7 +127,7 @@ impl<const N: usize> Mfsc<N> {
             },
             window: [0.0; N],
             segment: [NO_SEGMENT; N],
-            rise: [0.0; N],
+            weights: [0.0; N],
             inside: (0, 0),
             ring: [0.0; N],
             fft: [0.0; N],
@@ -153,18 +155,31 @@ impl<const N: usize> Mfsc<N> {
             *v = (0.54 - 0.46 * libm::cos(phase)) as f32;
         }
         self.segment = [NO_SEGMENT; N];
-        self.rise = [0.0; N];
+        // `tabulate` writes `w` of bins 0 ..= N/2 to the first N/2 + 1 entries; they are then
+        // spread into (w, 1 − w) pairs in place, from the top down (entry `k` is read before
+        // pairs `k / 2` and above overwrite it), the Nyquist bin's into pair 0.
+        self.weights = [0.0; N];
         filterbank::tabulate(
             &mut self.segment,
-            &mut self.rise,
+            &mut self.weights,
             N,
             config.sample_rate,
             geometry.bands,
             f64::from(config.f_lo),
             f64::from(config.f_hi_hz()),
         );
-        // Segments are contiguous: the bins inside the filterbank form one run.
         let half = N / 2;
+        let nyquist = self.weights.get(half).copied().unwrap_or(0.0);
+        for k in (1..half).rev() {
+            let w = self.weights.get(k).copied().unwrap_or(0.0);
+            if let Some(pair) = self.weights.get_mut(2 * k..2 * k + 2) {
+                pair.copy_from_slice(&[w, 1.0 - w]);
+            }
+        }
+        if let Some(pair) = self.weights.get_mut(..2) {
+            pair.copy_from_slice(&[nyquist, 1.0 - nyquist]);
+        }
+        // Segments are contiguous: the bins inside the filterbank form one run.
         let seg = self.segment.get(..half).unwrap_or(&[]);
         let lo = seg.iter().position(|&s| s != NO_SEGMENT).unwrap_or(half);
         let hi = seg
@@ -395,17 +410,21 @@ impl<const N: usize> Mfsc<N> {
         let half = N / 2;
         // The interior bins inside the filterbank, each with a segment.
         let (lo, hi) = (usize::from(self.inside.0), usize::from(self.inside.1));
-        let (segment, rise) = (
+        let pairs: &[[f32; 2]] = bytemuck::try_cast_slice(&self.weights).unwrap_or(&[]);
+        let (segment, weights) = (
             self.segment.get(lo..hi).unwrap_or(&[]),
-            self.rise.get(lo..hi).unwrap_or(&[]),
+            pairs.get(lo..hi).unwrap_or(&[]),
         );
         let interior = spectrum.get(lo..hi).unwrap_or(&[]);
         let mut sums = BandSums::START;
-        crate::kernels::fast::filterbank_f32(&mut sums, interior, segment, rise, energies, bands);
-        if let (Some(&seg), Some(&w)) = (self.segment.get(half), self.rise.get(half))
+        crate::kernels::fast::filterbank_f32(
+            &mut sums, interior, segment, weights, energies, bands,
+        );
+        // The Nyquist bin's weights are pair 0.
+        if let (Some(&seg), Some(&pair)) = (self.segment.get(half), pairs.first())
             && seg != NO_SEGMENT
         {
-            sums.add(energies, bands, seg, w, nyquist * nyquist);
+            sums.add(energies, bands, seg, pair, nyquist * nyquist);
         }
         // The last segment's two bands (`close` to a segment that follows none).
         sums.close(energies, bands, usize::MAX);
@@ -416,7 +435,16 @@ impl<const N: usize> Mfsc<N> {
 
     #[cfg(test)]
     pub(crate) fn weight(&self, k: usize, band: usize) -> f32 {
-        filterbank::weight(&self.segment, &self.rise, k, band)
+        // `w` per bin, as `tabulate` wrote it (the DC bin's 0; the Nyquist bin's in pair 0).
+        let mut rise = [0.0f32; N];
+        let pairs: &[[f32; 2]] = bytemuck::try_cast_slice(&self.weights).unwrap_or(&[]);
+        for (r, pair) in rise.iter_mut().zip(pairs).skip(1) {
+            *r = pair[0];
+        }
+        if let (Some(r), Some(pair)) = (rise.get_mut(N / 2), pairs.first()) {
+            *r = pair[0];
+        }
+        filterbank::weight(&self.segment, &rise, k, band)
     }
 }
 
