@@ -1,7 +1,9 @@
-//! The network's inner loops, each twice: [`reference`](mod@reference), written for clarity, and [`fast`], the
-//! one the network runs, written for speed. They agree bit for bit (tests below compare them on
-//! random data), including the `f32` kernels: the fast ones change which outputs are computed
-//! together, never the order in which one output's terms are added.
+//! The inner loops of the network and of the MFSC front-end, each twice:
+//! [`reference`](mod@reference), written for clarity, and [`fast`], the one the runtime runs,
+//! written for speed ([`dsp`] holds the instruction-level versions `fast` picks on Arm). They
+//! agree bit for bit (tests below and the firmware example's self-test compare them on random
+//! data), including the `f32` kernels: the fast ones change which outputs are computed together,
+//! never the order in which one output's terms are added.
 //!
 //! # Layouts
 //! - Dense weights `[out][in]` row-major (one output channel's weights contiguous); int8 as the
