@@ -86,7 +86,9 @@ impl Requantizer {
 impl Requantizer {
     /// [`apply`](Self::apply), bit for bit, computed the way [`PreparedRequantizer::apply`]
     /// does (the high word of the product for shifts above 32): for a requantiser applied once,
-    /// as a dense layer's are, with nothing to prepare.
+    /// as a dense layer's are, with nothing to prepare. (Written out rather than as
+    /// `self.prepared().apply(acc)`, which branches on the shift twice per output: 7 000 more
+    /// instructions per frame on the Cortex-M4F firmware.)
     #[inline(always)]
     pub fn apply_once(&self, acc: i32) -> i8 {
         let s = u32::from(self.shift.clamp(Self::MIN_SHIFT, Self::MAX_SHIFT));

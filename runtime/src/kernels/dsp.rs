@@ -842,6 +842,7 @@ pub mod x86 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::testing::Lcg;
 
     #[test]
     fn the_instruction_models_follow_the_arm_definitions() {
@@ -857,13 +858,8 @@ mod tests {
 
     #[test]
     fn convolutions_match_the_reference_bit_for_bit() {
-        let mut s = 0x9E37_79B9u32;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 17;
-            s ^= s << 5;
-            s
-        };
+        let mut rng = Lcg(0x9E37_79B9);
+        let mut next = || rng.next();
         // (channels, length, kernel, filters): the tiny preset's two layers, odd position and
         // filter counts, spans that are not whole words, a single position.
         for (c, l, k, f) in [
@@ -898,7 +894,7 @@ mod tests {
     #[test]
     fn max_pools_match_the_reference() {
         assert_eq!(max_i8x4(0x80_7F_01_FF, 0x7F_80_FF_00), 0x7F_7F_01_00);
-        let mut s = 0x2545_F491u32;
+        let mut rng = Lcg(0x2545_F491);
         // (length, filters, pool, stride): the tiny preset's layers, a length shorter than the
         // pool, uneven ends, a filter count the word path does not take.
         for (len, f, pool, stride) in [
@@ -908,14 +904,7 @@ mod tests {
             (9, 4, 3, 3),
             (7, 6, 2, 1),
         ] {
-            let x: std::vec::Vec<i8> = (0..len * f)
-                .map(|_| {
-                    s ^= s << 13;
-                    s ^= s >> 17;
-                    s ^= s << 5;
-                    s as i8
-                })
-                .collect();
+            let x: std::vec::Vec<i8> = (0..len * f).map(|_| rng.next() as i8).collect();
             let pooled = len.saturating_sub(pool) / stride + 1;
             let (mut a, mut b) = (vec![1i8; pooled * f + 3], vec![2i8; pooled * f + 3]);
             super::super::reference::max_pool_i8(&x, len, f, pool, stride, &mut a);
@@ -935,13 +924,8 @@ mod tests {
 
     #[test]
     fn rows_match_the_reference_bit_for_bit() {
-        let mut s = 0x1234_5678u32;
-        let mut next = || {
-            s ^= s << 13;
-            s ^= s >> 17;
-            s ^= s << 5;
-            s
-        };
+        let mut rng = Lcg(0x1234_5678);
+        let mut next = || rng.next();
         for (n, rows) in [
             (1, 1),
             (3, 2),
