@@ -260,17 +260,8 @@ pub fn parse_htk_lab(text: &str, path: &Path) -> Result<Vec<PhoneSegment>, Label
     )
 }
 
-/// Reads `start end label …` lines (times divided by `units_per_second`; blank and `#` lines
+/// Parses `start end label …` lines (times divided by `units_per_second`; blank and `#` lines
 /// skipped), the phone being `phone_of(label)`.
-fn read_start_end_label(
-    path: &Path,
-    units_per_second: f64,
-    phone_of: fn(&str) -> &str,
-    usage: &str,
-) -> Result<Vec<PhoneSegment>, LabelError> {
-    parse_start_end_label(&read(path)?, path, units_per_second, phone_of, usage)
-}
-
 fn parse_start_end_label(
     text: &str,
     path: &Path,
@@ -308,7 +299,13 @@ fn full_context_phone(label: &str) -> &str {
 
 /// Reads a pocketsphinx-style TSV: `start end PHONE [word …]` per line, times in seconds.
 pub fn read_tsv(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
-    read_start_end_label(
+    parse_tsv(&read(path)?, path)
+}
+
+/// [`read_tsv`] on the file's text (`path` names it in errors).
+pub fn parse_tsv(text: &str, path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
+    parse_start_end_label(
+        text,
         path,
         1.0,
         |l| l,
@@ -319,7 +316,11 @@ pub fn read_tsv(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
 /// Reads Festival's `utt.save.segs` output: a header ending in a `#` line, then `end 100 phone`
 /// per line (end times in seconds; each segment starts where the previous ended).
 pub fn read_festival_segs(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
-    let text = read(path)?;
+    parse_festival_segs(&read(path)?, path)
+}
+
+/// [`read_festival_segs`] on the file's text (`path` names it in errors).
+pub fn parse_festival_segs(text: &str, path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
     let mut segs = Vec::new();
     let mut in_body = !text.lines().any(|l| l.trim() == "#");
     let mut start = 0.0;
@@ -347,8 +348,12 @@ pub fn read_festival_segs(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> 
 /// Reads the phone tier of a Praat TextGrid (long or short text format): the tier named
 /// `phones` (MFA), or else `phone`, or else the only interval tier.
 pub fn read_textgrid(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
-    let text = read(path)?;
-    let tiers = parse_textgrid(&text).map_err(|m| err(path, 0, format!("not a TextGrid: {m}")))?;
+    parse_textgrid_phones(&read(path)?, path)
+}
+
+/// [`read_textgrid`] on the file's text (`path` names it in errors).
+pub fn parse_textgrid_phones(text: &str, path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
+    let tiers = parse_textgrid(text).map_err(|m| err(path, 0, format!("not a TextGrid: {m}")))?;
     let pick = tiers
         .iter()
         .position(|t| t.name.eq_ignore_ascii_case("phones"))
@@ -521,16 +526,41 @@ pub fn read_grid_align(path: &Path) -> Result<Vec<WordSegment>, LabelError> {
 /// Reads a phone alignment in whichever format its extension says: `.TextGrid`, `.lab` (HTK/HTS),
 /// `.segs` (Festival), `.tsv`/`.txt` (pocketsphinx-style).
 pub fn read_any(path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
+    // The extension is checked before the file is read, so a wrong name fails fast.
+    format_of(path)?;
+    parse_any(&read(path)?, path)
+}
+
+/// [`read_any`] on the file's text: `path`'s extension picks the format and names it in errors.
+/// Whatever the text, the result is segments or an error, never a panic (fuzzed and
+/// mutation-tested).
+pub fn parse_any(text: &str, path: &Path) -> Result<Vec<PhoneSegment>, LabelError> {
+    match format_of(path)? {
+        Format::TextGrid => parse_textgrid_phones(text, path),
+        Format::Htk => parse_htk_lab(text, path),
+        Format::Festival => parse_festival_segs(text, path),
+        Format::Tsv => parse_tsv(text, path),
+    }
+}
+
+enum Format {
+    TextGrid,
+    Htk,
+    Festival,
+    Tsv,
+}
+
+fn format_of(path: &Path) -> Result<Format, LabelError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .unwrap_or("")
         .to_ascii_lowercase();
     match ext.as_str() {
-        "textgrid" => read_textgrid(path),
-        "lab" => read_htk_lab(path),
-        "segs" => read_festival_segs(path),
-        "tsv" | "txt" => read_tsv(path),
+        "textgrid" => Ok(Format::TextGrid),
+        "lab" => Ok(Format::Htk),
+        "segs" => Ok(Format::Festival),
+        "tsv" | "txt" => Ok(Format::Tsv),
         _ => Err(err(
             path,
             0,

@@ -63,11 +63,25 @@ impl Audio {
 /// Reads a mono WAV file, checking its rate against the runtime's supported set, its length
 /// against its header, and float samples for NaN and infinity.
 pub fn read(path: &Path) -> Result<Audio, Error> {
+    let file = std::fs::File::open(path).map_err(|source| Error::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    read_from(std::io::BufReader::new(file), path)
+}
+
+/// [`read`] on a WAV file's bytes (`path` names it in errors). Whatever the bytes, the result is
+/// audio or an error, never a panic (fuzzed and mutation-tested).
+pub fn parse(bytes: &[u8], path: &Path) -> Result<Audio, Error> {
+    read_from(std::io::Cursor::new(bytes), path)
+}
+
+fn read_from<R: std::io::Read>(source: R, path: &Path) -> Result<Audio, Error> {
     let wav_err = |source| Error::Wav {
         path: path.to_owned(),
         source,
     };
-    let reader = hound::WavReader::open(path).map_err(|e| match e {
+    let reader = hound::WavReader::new(source).map_err(|e| match e {
         // A header cut short is a bad WAV file, not an I/O failure.
         e if is_short_read(&e) => wav_err(e),
         hound::Error::IoError(source) => Error::Io {

@@ -187,6 +187,32 @@ fn bad_inputs_fail_with_a_clear_message() {
     )
     .into_owned();
     assert!(err.contains("3200 samples"), "{err}");
+    // Work per second is bounded: 1 to 240 video frames and at most 1000 audio frames a second.
+    for (fps, ratio, ok, says) in [
+        ("240", "4", true, ""),
+        ("1", "4", true, ""),
+        ("4000", "1", false, "1 to 240"),
+        ("0.000001", "4", false, "1 to 240"),
+        ("240", "5", false, "1000 audio frames"),
+        ("25", "4000000000", false, "1000 audio frames"),
+    ] {
+        let run = speechface(&[
+            "features",
+            fixture("arctic_a0009.wav").to_str().unwrap(),
+            "--fps",
+            fps,
+            "--ratio",
+            ratio,
+            "--out",
+            tmp(&dir, "f.csv").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.success(), ok, "--fps {fps} --ratio {ratio}: {err}");
+        if !ok {
+            assert_eq!(run.status.code(), Some(1), "--fps {fps}: {err}");
+            assert!(err.contains(says), "--fps {fps} --ratio {ratio}: {err}");
+        }
+    }
 }
 
 #[test]

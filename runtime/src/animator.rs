@@ -1011,6 +1011,114 @@ mod tests {
     }
 
     #[test]
+    fn models_at_the_loaders_limits_give_finite_landmarks_for_any_audio() {
+        // The "Bounded values" argument of the model module, tested at its extremes: every stored
+        // number at a limit, with full-scale, silent, clipped-float and NaN audio, drawn into a
+        // viewport that magnifies the smallest frame by 10^6.
+        let loud: Vec<i16> = (0..6000)
+            .map(|t| if (t / 3) % 2 == 0 { i16::MAX } else { i16::MIN })
+            .collect();
+        let signals: [Vec<f32>; 4] = [
+            vec![0.0; 6000],
+            loud.iter().map(|&s| f32::from(s) / 32768.0).collect(),
+            clip(6000, 9)
+                .iter()
+                .map(|&s| f32::from(s) / 32768.0)
+                .collect(),
+            (0..6000)
+                .map(|t| match t % 4 {
+                    0 => f32::NAN,
+                    1 => 1e30,
+                    2 => -1.0,
+                    _ => f32::NEG_INFINITY,
+                })
+                .collect(),
+        ];
+        for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
+            for int8 in [true, false] {
+                for seed in 0..3 {
+                    let t = TestModel::new(arch, int8, seed).at_the_limits(100 + seed);
+                    let bytes = crate::model::testing::encode_vec(&t.extreme_blob());
+                    let m = Model::from_bytes(&bytes).expect("limits are accepted");
+                    let req = Animator::<512>::requirements(&m);
+                    let mut ws = vec![0u32; req.workspace_words];
+                    let mut a = Animator::<512>::new(&m, &mut ws).unwrap();
+                    a.set_viewport(Viewport::fit(m.frame_px(), 1000.0, 1000.0));
+                    for x in &signals {
+                        a.reset();
+                        for (i, (p, _)) in events().iter().enumerate() {
+                            a.push_phone(*p, 0.02 + 0.03 * i as f64).unwrap();
+                        }
+                        let mut frames = 0;
+                        let mut finite = true;
+                        let mut check = |f: &AnimFrame<'_>| {
+                            frames += 1;
+                            finite &= f
+                                .pca
+                                .iter()
+                                .chain(f.landmarks.iter().flatten())
+                                .all(|v| v.is_finite());
+                        };
+                        a.push_f32(x, &mut check);
+                        a.finish(&mut check);
+                        assert!(frames > 5 && finite, "{arch:?} int8 {int8} seed {seed}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn values_past_the_limits_are_refused() {
+        use crate::model::{MAX_MAGNITUDE, MIN_SCALE};
+        let t = TestModel::new(Arch::Multimodal, false, 4);
+        let q = TestModel::new(Arch::Multimodal, true, 4);
+        let out_of_range = |b: &crate::model::Blob<'_>| {
+            let bytes = crate::model::testing::encode_vec(b);
+            matches!(
+                Model::from_bytes(&bytes),
+                Err(Error::ModelOutOfRange { .. })
+            )
+        };
+        let big = (MAX_MAGNITUDE * 1.01).to_le_bytes();
+        let mut w = t.output.2.weights.clone();
+        w[..4].copy_from_slice(&big);
+        let mut b = t.blob();
+        if let crate::model::Params::F32 { weights, .. } = &mut b.network.output.params {
+            *weights = &w;
+        }
+        assert!(out_of_range(&b), "f32 weight above 1e6");
+        // The case: an output scale of 3e38 gave NaN landmarks.
+        let mut sc = q.output.2.scale.clone();
+        sc[4..8].copy_from_slice(&3e38f32.to_le_bytes());
+        let mut b = q.blob();
+        if let crate::model::Params::Int8 { scale, .. } = &mut b.network.output.params {
+            *scale = &sc;
+        }
+        assert!(out_of_range(&b), "accumulator scale 3e38");
+        let mut sd = t.std.clone();
+        sd[8..12].copy_from_slice(&(MIN_SCALE * 0.9).to_le_bytes());
+        let mut b = t.blob();
+        b.zscore.std = &sd;
+        assert!(out_of_range(&b), "deviation under 1e-3");
+        let mut mean = t.shape_mean.clone();
+        mean[..4].copy_from_slice(&f32::NAN.to_le_bytes());
+        let mut b = t.blob();
+        b.shape.mean = &mean;
+        assert!(out_of_range(&b), "NaN mean shape");
+        for px in [0.0, MIN_SCALE * 0.5, 2e6, f32::INFINITY] {
+            let mut b = t.blob();
+            b.shape.frame_px = px;
+            assert!(out_of_range(&b), "frame {px}");
+        }
+        for inv in [0.0, 2e6, f32::NAN] {
+            let mut b = q.blob();
+            b.network.audio_inv_scale = inv;
+            assert!(out_of_range(&b), "input scale {inv}");
+        }
+    }
+
+    #[test]
     fn nan_audio_is_repaired_not_propagated() {
         let t = TestModel::new(Arch::Speech, false, 3);
         let bytes = t.bytes();

@@ -15,12 +15,14 @@ pub enum Error {
         /// The rate that was asked for, in Hz.
         rate: u32,
     },
-    /// The video frame rate is not a finite number above zero.
+    /// The video frame rate is not a number from [`MIN_FPS`](crate::mfsc::MIN_FPS) to
+    /// [`MAX_FPS`](crate::mfsc::MAX_FPS) (1 to 240 frames per second).
     InvalidFrameRate,
     /// The audio-to-video frame ratio is zero.
     InvalidRatio,
-    /// The hop `round(R / (F·r))` comes out as zero samples: the frame rate times the ratio
-    /// exceeds twice the sample rate.
+    /// Audio frames would come more often than [`MAX_AUDIO_FPS`](crate::mfsc::MAX_AUDIO_FPS)
+    /// times a second (`F·r` above 1000: a hop under 1 ms), or the hop `round(R / (F·r))` comes
+    /// out as zero samples.
     HopTooShort,
     /// The analysis window is not a finite duration giving at least two samples.
     InvalidWindow,
@@ -81,6 +83,12 @@ pub enum Error {
     /// The model decodes but its parts do not fit together.
     ModelInconsistent {
         /// What does not fit.
+        what: &'static str,
+    },
+    /// A stored number is outside the loader's bounds (see the `model` module's "Bounded
+    /// values"): so large or small that some input could make a landmark non-finite.
+    ModelOutOfRange {
+        /// Which numbers.
         what: &'static str,
     },
     /// The model uses a layer or activation this runtime does not implement.
@@ -145,13 +153,13 @@ impl fmt::Display for Error {
                 f.write_str(" Hz); resample the audio first, e.g. `sox in.wav -r 16000 out.wav`")
             }
             Error::InvalidFrameRate => f.write_str(
-                "video frame rate must be a finite number above 0 (GRID: 25, SAVEE: 60)",
+                "video frame rate must be from 1 to 240 frames per second (GRID: 25, SAVEE: 60)",
             ),
             Error::InvalidRatio => {
                 f.write_str("audio-to-video frame ratio must be at least 1 (GRID: 4, SAVEE: 2)")
             }
             Error::HopTooShort => f.write_str(
-                "hop round(R / (fps * ratio)) is zero samples: lower the frame rate or the ratio",
+                "more than 1000 audio frames per second (fps * ratio; a hop under 1 ms): lower the frame rate or the ratio",
             ),
             Error::InvalidWindow => f.write_str(
                 "analysis window must be a finite duration of at least two samples (default 25 ms)",
@@ -214,6 +222,11 @@ impl fmt::Display for Error {
             Error::ModelInconsistent { what } => write!(
                 f,
                 "model is inconsistent ({what}); convert it again with `speechface convert`"
+            ),
+            Error::ModelOutOfRange { what } => write!(
+                f,
+                "model value out of range ({what}): no trained model comes near these limits; \
+                 convert it again with `speechface convert`"
             ),
             Error::UnsupportedOperator { what } => {
                 write!(f, "model uses an operator this runtime lacks: {what}")

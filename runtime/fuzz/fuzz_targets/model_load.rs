@@ -1,6 +1,7 @@
 //! Any bytes given to the model loader: a typed error or a model, never a panic. Inputs that load
-//! are run through the animator too (a second of silence-free noise), so every check the loader
-//! makes is exercised by what comes after it.
+//! are run through the animator too (a second of silence-free noise, then full-scale audio), so
+//! every check the loader makes is exercised by what comes after it, and every landmark of an
+//! accepted model must be finite (the loader's bounded-values argument).
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
@@ -14,6 +15,7 @@ fuzz_target!(|data: &[u8]| {
     if bytes.len() > 16 && bytes[0] & 1 == 1 {
         bytes[..4].copy_from_slice(b"SFMD");
         bytes[4..6].copy_from_slice(&1u16.to_le_bytes());
+        bytes[6..8].copy_from_slice(&[0, 0]);
         let n = (bytes.len() - 16) as u32;
         bytes[8..12].copy_from_slice(&n.to_le_bytes());
         let crc = speechface::crc32(&bytes[16..]);
@@ -38,6 +40,14 @@ fn run<const N: usize>(model: &Model<'_>) {
     let audio: Vec<i16> = (0..16_000)
         .map(|i| ((i * 7919) % 20_000 - 10_000) as i16)
         .collect();
-    a.push_i16(&audio, |_| {});
-    a.finish(|_| {});
+    let check = |f: &speechface::animator::AnimFrame<'_>| {
+        assert!(
+            f.pca.iter().chain(f.landmarks.iter().flatten()).all(|v| v.is_finite()),
+            "an accepted model gave a non-finite landmark"
+        );
+    };
+    a.push_i16(&audio, check);
+    let loud: Vec<i16> = (0..4000).map(|i| if i % 6 < 3 { i16::MAX } else { i16::MIN }).collect();
+    a.push_i16(&loud, check);
+    a.finish(check);
 }

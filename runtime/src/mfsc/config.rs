@@ -13,6 +13,19 @@ pub const SUPPORTED_SAMPLE_RATES: [u32; 9] = [
 /// `size-2048`), and [`crate::with_fft_len!`] has an arm for every length up to it.
 pub const MAX_FFT_LEN: usize = 2048;
 
+/// The lowest video frame rate accepted, frames per second. With it, every size the runtime
+/// derives from a configuration (hop, `ratio · hop`, window spans in samples) stays far below
+/// `u32::MAX`, so all size arithmetic is exact on 32-bit targets.
+pub const MIN_FPS: f32 = 1.0;
+
+/// The highest video frame rate accepted, frames per second. It bounds the network's work per
+/// second of audio: at most `MAX_FPS` network runs (GRID runs 25, SAVEE 60).
+pub const MAX_FPS: f32 = 240.0;
+
+/// The most audio frames per second (`fps · ratio`) accepted: a hop of at least 1 ms. It bounds
+/// the front-end's work per second of audio to `MAX_AUDIO_FPS` FFTs.
+pub const MAX_AUDIO_FPS: f32 = 1000.0;
+
 /// The smallest FFT the front-end supports.
 pub const MIN_FFT_LEN: usize = 8;
 
@@ -104,11 +117,15 @@ impl MfscConfig {
         if !SUPPORTED_SAMPLE_RATES.contains(&rate) {
             return Err(Error::UnsupportedSampleRate { rate });
         }
-        if !(self.fps.is_finite() && self.fps > 0.0) {
+        if !(self.fps >= MIN_FPS && self.fps <= MAX_FPS) {
             return Err(Error::InvalidFrameRate);
         }
         if self.ratio == 0 {
             return Err(Error::InvalidRatio);
+        }
+        // In f64 the product is exact; `ratio` may be any u32.
+        if f64::from(self.fps) * f64::from(self.ratio) > f64::from(MAX_AUDIO_FPS) {
+            return Err(Error::HopTooShort);
         }
         let r = f64::from(rate);
         // H = round(R / (F·r)), ties away from zero.
@@ -116,10 +133,8 @@ impl MfscConfig {
         if hop < 1.0 {
             return Err(Error::HopTooShort);
         }
-        if hop > f64::from(u32::MAX) {
-            // A frame rate so low that frames are more than a day of audio apart.
-            return Err(Error::InvalidFrameRate);
-        }
+        // fps ≥ 1 and ratio ≥ 1 give hop ≤ R + ½ ≤ 48 000, and fps · ratio ≤ 1000 gives
+        // ratio ≤ 1000, so ratio · hop ≤ R / fps + ratio / 2 < 50 000 samples.
         if !(self.window_ms.is_finite() && self.window_ms > 0.0) {
             return Err(Error::InvalidWindow);
         }

@@ -40,8 +40,8 @@ mod extractor;
 pub mod filterbank;
 
 pub use config::{
-    ENERGY_FLOOR, Geometry, MAX_BANDS, MAX_FFT_LEN, MIN_FFT_LEN, MfscConfig, PREEMPHASIS,
-    SUPPORTED_SAMPLE_RATES,
+    ENERGY_FLOOR, Geometry, MAX_AUDIO_FPS, MAX_BANDS, MAX_FFT_LEN, MAX_FPS, MIN_FFT_LEN, MIN_FPS,
+    MfscConfig, PREEMPHASIS, SUPPORTED_SAMPLE_RATES,
 };
 pub use extractor::{Frame, Mfsc, Repairs};
 
@@ -302,7 +302,30 @@ mod tests {
         assert_eq!(e(MfscConfig::new(16_000, 0.0, 4)), Error::InvalidFrameRate);
         assert_eq!(e(MfscConfig::new(16_000, 1e-9, 4)), Error::InvalidFrameRate);
         assert_eq!(e(MfscConfig::new(16_000, 25.0, 0)), Error::InvalidRatio);
-        assert_eq!(e(MfscConfig::new(8_000, 5000.0, 4)), Error::HopTooShort);
+        assert_eq!(e(MfscConfig::new(16_000, 0.99, 4)), Error::InvalidFrameRate);
+        assert_eq!(
+            e(MfscConfig::new(16_000, 241.0, 1)),
+            Error::InvalidFrameRate
+        );
+        assert_eq!(
+            e(MfscConfig::new(16_000, f32::INFINITY, 4)),
+            Error::InvalidFrameRate
+        );
+        assert_eq!(e(MfscConfig::new(8_000, 240.0, 5)), Error::HopTooShort);
+        assert_eq!(e(MfscConfig::new(8_000, 1.0, u32::MAX)), Error::HopTooShort);
+        // The limits themselves are accepted: 1 fps (hop 1 s), 240 fps, 1000 audio frames/s.
+        assert_eq!(
+            MfscConfig::new(48_000, 1.0, 1).geometry().unwrap().hop,
+            48_000
+        );
+        assert_eq!(
+            MfscConfig::new(16_000, 240.0, 4).geometry().unwrap().hop,
+            17
+        );
+        assert_eq!(
+            MfscConfig::new(16_000, 200.0, 5).geometry().unwrap().hop,
+            16
+        );
         assert_eq!(
             e(MfscConfig::grid(16_000).with_window_ms(0.0)),
             Error::InvalidWindow

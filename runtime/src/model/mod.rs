@@ -16,6 +16,34 @@
 //! value the network and the animator rely on, and returns a typed [`Error`] otherwise; whatever
 //! the bytes, it never panics. Afterwards the weights are borrowed slices of the input: nothing
 //! is copied, so a model in flash stays in flash.
+//!
+//! # Bounded values: no accepted model outputs a non-finite number
+//! Every stored float must be finite and at most [`MAX_MAGNITUDE`] (10⁶) in size; the z-score
+//! deviations and the shape frame at least [`MIN_SCALE`] (10⁻³). With the front-end's own
+//! bounds, each step's worst case follows, far below `f32::MAX` ≈ 3.4·10³⁸ — so no sum
+//! overflows, no `∞ − ∞` or `0 · ∞` arises, and no landmark is NaN or infinite for any input:
+//!
+//! | step | bound |
+//! |---|---|
+//! | MFSC (samples clipped to ±1, pre-emphasis ≤ 1.97, N ≤ 2048, ≤ 1025 bins) | `ln(1e-10)` ≤ x ≤ ln(1025 · (1.97 · 2048)²) < 24 |
+//! | z-score `(x − mean) / std` | \|z\| ≤ (24 + 10⁶) / 10⁻³ < 1.1·10⁹ |
+//! | `f32` first convolution (fan-in ≤ 256 rows · 128 bands) | \|Σ\| ≤ 32 768 · 10⁶ · 1.1·10⁹ + 10⁶ < 3.7·10¹⁹, then `tanh` ∈ [−1, 1] |
+//! | `f32` later layers (fan-in ≤ 16 384 · 128 after `tanh` or one-hot) | \|Σ\| ≤ 2.1·10⁶ · 10⁶ + 10⁶ < 2.2·10¹² |
+//! | int8 accumulators (checked when loading) | \|acc + bias\| < 2³¹; output · scale < 2.2·10¹⁵ |
+//! | PCA parameters, mean of ≤ 31 predictions | < 2.2·10¹⁵ |
+//! | shape `mean + Σ bᵢ basisᵢ` (≤ 72 components) | < 10⁶ + 72 · 2.2·10¹⁵ · 10⁶ < 1.6·10²³ |
+//!
+//! A [`Viewport`](crate::Viewport) then scales by `side / frame_px`; any viewport under 10¹⁴
+//! pixels keeps the landmarks finite. Trained models sit many orders of magnitude inside these
+//! limits (z-score deviations about 1 to 5, weights under 10, frame 150 px).
+//!
+//! # Bounded work
+//! [`MfscConfig::geometry`] accepts 1 to [`MAX_FPS`](crate::mfsc::MAX_FPS) (240) video frames and
+//! at most [`MAX_AUDIO_FPS`](crate::mfsc::MAX_AUDIO_FPS) (1000) audio frames per second of audio,
+//! and layers are at most [`MAX_WIDTH`] wide with at most [`MAX_MACS`] multiply-accumulates per
+//! video frame, so one second of audio costs at most 1000 FFTs of ≤ 2048 points and
+//! 240 · [`MAX_MACS`] MACs, whatever the model. Every size the loader derives is computed in
+//! `u64` or is provably below 2³², so the checks are exact on 32-bit targets.
 
 mod format;
 
@@ -40,6 +68,13 @@ pub const FORMAT_VERSION: u16 = 1;
 pub const HEADER_LEN: usize = 16;
 /// Largest layer width accepted.
 pub const MAX_WIDTH: u32 = 1 << 14;
+/// The largest magnitude of any stored float (weights, biases, scales, means, shape basis).
+pub const MAX_MAGNITUDE: f32 = 1e6;
+/// The smallest z-score deviation and shape-frame size accepted.
+pub const MIN_SCALE: f32 = 1e-3;
+/// The most multiply-accumulates one video frame's network may need (2²⁸, about 268 M; the
+/// shipped tiny models need 0.21 M).
+pub const MAX_MACS: u64 = 1 << 28;
 /// Largest audio window (audio frames), phone window and output window accepted.
 pub const MAX_WINDOWS: Windows = Windows {
     audio: 256,
@@ -134,14 +169,25 @@ fn u32_le(b: &[u8], at: usize) -> Option<u32> {
     }
 }
 
-fn finite_f32s(bytes: &[u8], n: u64, what: &'static str) -> Result<(), Error> {
+/// Whether `x` is finite and at most [`MAX_MAGNITUDE`] in size (NaN is not).
+fn bounded(x: f32) -> bool {
+    (-MAX_MAGNITUDE..=MAX_MAGNITUDE).contains(&x)
+}
+
+/// Whether `x` is a finite size from [`MIN_SCALE`] to [`MAX_MAGNITUDE`].
+fn bounded_scale(x: f32) -> bool {
+    (MIN_SCALE..=MAX_MAGNITUDE).contains(&x)
+}
+
+/// Checks that `bytes` holds `n` little-endian `f32`, each [`bounded`].
+fn bounded_f32s(bytes: &[u8], n: u64, what: &'static str) -> Result<(), Error> {
     if bytes.len() as u64 != 4 * n {
         return Err(inconsistent(what));
     }
-    if (0..bytes.len() / 4).all(|i| f32_at(bytes, i).is_finite()) {
+    if (0..bytes.len() / 4).all(|i| bounded(f32_at(bytes, i))) {
         Ok(())
     } else {
-        Err(Error::ModelInconsistent { what })
+        Err(Error::ModelOutOfRange { what })
     }
 }
 
@@ -167,6 +213,11 @@ impl<'a> Model<'a> {
                 found: version,
                 supported: FORMAT_VERSION,
             });
+        }
+        if bytes[6..8] != [0, 0] {
+            return Err(inconsistent(
+                "reserved header bytes 6..8 are not zero (damaged, or a format this runtime predates)",
+            ));
         }
         let n = u32_le(bytes, 8).unwrap_or(0) as usize;
         let stored = u32_le(bytes, 12).unwrap_or(0);
@@ -206,18 +257,20 @@ impl<'a> Model<'a> {
         let geometry = m.config().geometry()?;
         let bands = geometry.bands;
         let ratio = geometry.ratio;
-        finite_f32s(
+        bounded_f32s(
             blob.zscore.mean,
             bands as u64,
             "z-score means (one f32 per band)",
         )?;
-        finite_f32s(
+        bounded_f32s(
             blob.zscore.std,
             bands as u64,
             "z-score deviations (one f32 per band)",
         )?;
-        if (0..bands).any(|b| f32_at(blob.zscore.std, b) <= 0.0) {
-            return Err(inconsistent("z-score deviations must be above 0"));
+        if (0..bands).any(|b| !bounded_scale(f32_at(blob.zscore.std, b))) {
+            return Err(Error::ModelOutOfRange {
+                what: "z-score deviations (each from 0.001 to 1e6)",
+            });
         }
 
         let w = blob.windows;
@@ -251,11 +304,16 @@ impl<'a> Model<'a> {
         }
         let s = blob.shape;
         let k = usize::from(s.components);
-        if k == 0 || k > 2 * LANDMARK_COUNT || !(s.frame_px.is_finite() && s.frame_px > 0.0) {
-            return Err(inconsistent("shape model: components or frame size"));
+        if k == 0 || k > 2 * LANDMARK_COUNT {
+            return Err(inconsistent("shape model: components"));
         }
-        finite_f32s(s.mean, 2 * LANDMARK_COUNT as u64, "mean shape (72 f32)")?;
-        finite_f32s(
+        if !bounded_scale(s.frame_px) {
+            return Err(Error::ModelOutOfRange {
+                what: "shape frame size (0.001 to 1e6 pixels)",
+            });
+        }
+        bounded_f32s(s.mean, 2 * LANDMARK_COUNT as u64, "mean shape (72 f32)")?;
+        bounded_f32s(
             s.basis,
             (k * 2 * LANDMARK_COUNT) as u64,
             "shape basis (k × 72 f32)",
@@ -268,11 +326,14 @@ impl<'a> Model<'a> {
             Params::F32 { .. } => Precision::F32,
         };
         if precision == Precision::Int8
-            && !(net.audio_inv_scale.is_finite() && net.audio_inv_scale > 0.0)
+            && !(net.audio_inv_scale > 0.0 && net.audio_inv_scale <= MAX_MAGNITUDE)
         {
-            return Err(inconsistent("audio input scale"));
+            return Err(Error::ModelOutOfRange {
+                what: "audio input scale (above 0, at most 1e6)",
+            });
         }
-        let mut parameters = 0usize;
+        // Counted in u64: a hostile model's count can pass 2³² (on 32-bit targets, `usize`).
+        let mut parameters = 0u64;
         let mut widest = 0usize;
         let kp = usize::from(w.phones);
         let rows = usize::from(w.audio);
@@ -332,7 +393,7 @@ impl<'a> Model<'a> {
                 let pooled = (conv_len - pool) / stride + 1;
                 let filters = c.filters as usize;
                 check_params(&c.params, channels * kern, filters, true, precision)?;
-                parameters += filters * channels * kern + filters;
+                parameters += (filters * channels) as u64 * kern as u64 + filters as u64;
                 widest = widest.max(filters * conv_len);
                 conv_lengths[2 * i] = conv_len;
                 conv_lengths[2 * i + 1] = pooled;
@@ -379,14 +440,21 @@ impl<'a> Model<'a> {
             speech_width,
             conv_lengths,
             widest,
-            parameters,
+            // Exact: below MAX_MACS + biases once the check below passes.
+            parameters: usize::try_from(parameters).unwrap_or(usize::MAX),
         };
-        Ok(Model {
+        let model = Model {
             blob,
             precision,
             dims,
             geometry,
-        })
+        };
+        if crate::network::macs(&model) > MAX_MACS {
+            return Err(Error::UnsupportedPreset {
+                what: "more than 2^28 multiply-accumulates per video frame",
+            });
+        }
+        Ok(model)
     }
 
     /// The decoded payload.
@@ -475,7 +543,7 @@ fn check_chain(
     layers: &[Dense<'_>],
     mut width: usize,
     precision: Precision,
-    parameters: &mut usize,
+    parameters: &mut u64,
     widest: &mut usize,
 ) -> Result<usize, Error> {
     for layer in layers {
@@ -487,8 +555,8 @@ fn check_chain(
     Ok(width)
 }
 
-fn params_of(inputs: u32, outputs: u32) -> usize {
-    inputs as usize * outputs as usize + outputs as usize
+fn params_of(inputs: u32, outputs: u32) -> u64 {
+    u64::from(inputs) * u64::from(outputs) + u64::from(outputs)
 }
 
 fn check_dense(
@@ -532,8 +600,8 @@ fn check_params(
 ) -> Result<(), Error> {
     match (*params, precision) {
         (Params::F32 { weights, bias }, Precision::F32) => {
-            finite_f32s(weights, fan_in as u64 * outputs as u64, "f32 weights")?;
-            finite_f32s(bias, outputs as u64, "f32 bias")
+            bounded_f32s(weights, fan_in as u64 * outputs as u64, "f32 weights")?;
+            bounded_f32s(bias, outputs as u64, "f32 bias")
         }
         (
             Params::Int8 {
@@ -553,7 +621,7 @@ fn check_params(
                     "int8 weight −128 (weights are symmetric, ±127)",
                 ));
             }
-            finite_f32s(scale, outputs as u64, "accumulator scales")?;
+            bounded_f32s(scale, outputs as u64, "accumulator scales")?;
             // The accumulator must not overflow: |Σ| ≤ 127² · fan_in + |bias|.
             let worst = 127i64 * 127 * fan_in as i64;
             let max_bias = (0..outputs)
@@ -681,6 +749,17 @@ mod tests {
                 "cut at {cut}"
             );
         }
+        for at in [6, 7] {
+            let mut b = good.clone();
+            b[at] = 1;
+            assert!(
+                matches!(
+                    Model::from_bytes(&b),
+                    Err(Error::ModelInconsistent { what }) if what.contains("reserved")
+                ),
+                "byte {at}"
+            );
+        }
         let mut b = good.clone();
         b.push(0);
         assert_eq!(
@@ -730,11 +809,12 @@ mod tests {
         check(&|b| b.phones = "aa ae", inc);
         check(&|b| b.landmarks = 68, inc);
         check(&|b| b.shape.components = 5, inc);
-        check(&|b| b.zscore.std = &[0; 160], inc);
+        let range = |e: &Error| matches!(e, Error::ModelOutOfRange { .. });
+        check(&|b| b.zscore.std = &[0; 160], range);
         check(&|b| b.network.conv[1].channels = 5, inc);
         check(&|b| b.network.speech[0].inputs = 35, inc);
         check(&|b| b.network.arch = Arch::Speech, inc);
-        check(&|b| b.network.audio_inv_scale = f32::NAN, inc);
+        check(&|b| b.network.audio_inv_scale = f32::NAN, range);
         check(
             &|b| {
                 if let Params::Int8 { table, .. } = &mut b.network.text[0].params {

@@ -3,8 +3,8 @@
 use std::vec::Vec;
 
 use super::{
-    Activation, Arch, Blob, Conv, Dense, MfscParams, Network, Normaliser, Params, ShapeParams,
-    Windows, encode,
+    Activation, Arch, Blob, Conv, Dense, MAX_MAGNITUDE, MIN_SCALE, MfscParams, Network, Normaliser,
+    Params, ShapeParams, Windows, encode,
 };
 use crate::phones::PHONE_NAMES;
 use crate::quant::Requantizer;
@@ -256,6 +256,61 @@ impl TestModel {
 
     pub fn bytes(&self) -> Vec<u8> {
         encode_vec(&self.blob())
+    }
+
+    /// The same model with every stored number at the loader's limits, signs at random:
+    /// floats ±[`MAX_MAGNITUDE`], deviations [`MIN_SCALE`], int8 weights ±127, accumulator scales
+    /// ±[`MAX_MAGNITUDE`] and biases as large as the overflow check allows. Encode
+    /// [`TestModel::extreme_blob`], which also puts the frame and input scale at their limits.
+    pub fn at_the_limits(mut self, seed: u64) -> TestModel {
+        let mut rng = Lcg(seed);
+        let mut sign = move || if rng.next() % 2 == 0 { 1.0f32 } else { -1.0 };
+        let floats = |v: &mut Vec<u8>, magnitude: f32, sign: &mut dyn FnMut() -> f32| {
+            for c in v.chunks_exact_mut(4) {
+                c.copy_from_slice(&(magnitude * sign()).to_le_bytes());
+            }
+        };
+        floats(&mut self.mean, MAX_MAGNITUDE, &mut sign);
+        floats(&mut self.std, MIN_SCALE, &mut || 1.0);
+        floats(&mut self.shape_mean, MAX_MAGNITUDE, &mut sign);
+        floats(&mut self.basis, MAX_MAGNITUDE, &mut sign);
+        let stores = self
+            .text
+            .iter_mut()
+            .map(|l| &mut l.2)
+            .chain(self.conv.iter_mut().map(|c| &mut c.6))
+            .chain(self.speech.iter_mut().map(|l| &mut l.2))
+            .chain(core::iter::once(&mut self.output.2));
+        for st in stores {
+            if st.int8 {
+                let outputs = st.bias.len() / 4;
+                let fan_in = (st.weights.len() / outputs) as i64;
+                for w in st.weights.iter_mut() {
+                    *w = if sign() > 0.0 { 127 } else { (-127i8) as u8 };
+                }
+                let most = (i64::from(i32::MAX) - 1 - 127 * 127 * fan_in) as i32;
+                for b in st.bias.chunks_exact_mut(4) {
+                    let v = if sign() > 0.0 { most } else { -most };
+                    b.copy_from_slice(&v.to_le_bytes());
+                }
+                floats(&mut st.scale, MAX_MAGNITUDE, &mut sign);
+            } else {
+                floats(&mut st.weights, MAX_MAGNITUDE, &mut sign);
+                floats(&mut st.bias, MAX_MAGNITUDE, &mut sign);
+            }
+        }
+        self
+    }
+
+    /// [`TestModel::blob`] with the shape frame at [`MIN_SCALE`] and, for int8, the audio input
+    /// scale at [`MAX_MAGNITUDE`] (with [`TestModel::at_the_limits`], every value at a limit).
+    pub fn extreme_blob(&self) -> Blob<'_> {
+        let mut b = self.blob();
+        b.shape.frame_px = MIN_SCALE;
+        if self.int8 {
+            b.network.audio_inv_scale = MAX_MAGNITUDE;
+        }
+        b
     }
 }
 
