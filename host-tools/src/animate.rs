@@ -53,6 +53,11 @@ pub struct Options {
     pub video_width: u32,
     /// Progress bars.
     pub progress: bool,
+    /// Return every frame in [`Outputs::frames`] (the library's default). Without it, [`run`]
+    /// streams: the CSV and JSON are written as frames come and only what the plot needs is
+    /// kept — unless the video or `--visemes landmarks`, which read every frame's landmarks,
+    /// are asked for.
+    pub keep_frames: bool,
 }
 
 impl Default for Options {
@@ -67,6 +72,7 @@ impl Default for Options {
             ffmpeg: None,
             video_width: 320,
             progress: false,
+            keep_frames: true,
         }
     }
 }
@@ -102,6 +108,8 @@ pub struct Outputs {
     pub visemes: Option<PathBuf>,
     /// Things the user should know (phones given to an audio-only model, …).
     pub notes: Vec<String>,
+    /// Frames made (all of them, also when [`Outputs::frames`] is not kept).
+    pub frame_count: usize,
 }
 
 #[derive(Serialize)]
@@ -125,7 +133,6 @@ struct JsonOut<'a> {
     fps: f64,
     frame_px: [f32; 2],
     lookahead_ms: f32,
-    frames: Vec<JsonFrame<'a>>,
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
@@ -138,8 +145,16 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
 /// What the runtime made of a clip, before anything is written.
 #[derive(Debug, Clone)]
 pub struct Computed {
-    /// The frames.
+    /// The frames (empty when streamed without keeping them: see [`Options::keep_frames`]).
     pub frames: Vec<AnimatedFrame>,
+    /// Each frame's centre time, s.
+    pub times: Vec<f64>,
+    /// Each frame's inner-lip gap in the model's frame, px.
+    pub gap: Vec<f64>,
+    /// Each frame's PCA parameters, `components` per frame.
+    pub pca: Vec<f32>,
+    /// PCA components.
+    pub components: usize,
     /// The phone shown with each frame: the model's own for models that read phones, the
     /// labels' otherwise.
     pub shown: Vec<Phone>,
@@ -173,6 +188,27 @@ pub fn compute(
     model_path: &Path,
     input: &Path,
     opts: &Options,
+) -> Result<Computed, Error> {
+    compute_with(model_bytes, model_path, input, opts, |_, _, _| Ok(()))
+}
+
+/// What the JSON says before its frames.
+#[derive(Debug, Clone)]
+struct Head {
+    model: String,
+    precision: &'static str,
+    sample_rate: u32,
+    fps: f64,
+    lookahead_ms: f32,
+}
+
+/// [`compute`], handing each frame (with the phone shown) to `sink` as it comes.
+fn compute_with(
+    model_bytes: &[u8],
+    model_path: &Path,
+    input: &Path,
+    opts: &Options,
+    mut sink: impl FnMut(&Head, &AnimatedFrame, Phone) -> Result<(), Error>,
 ) -> Result<Computed, Error> {
     let stored = runtime::open(model_path, model_bytes)?;
     let f32_bytes;
@@ -211,13 +247,17 @@ pub fn compute(
             arch.name()
         ));
     }
-    let audio = wav::read(input)?;
+    // Streamed: only the frames are kept, never the whole recording.
+    let reader = wav::Reader::open(input)?;
+    let sample_rate = reader.sample_rate();
+    let samples = reader.declared();
+    let audio_seconds = samples as f64 / f64::from(sample_rate);
     // (A recording at another rate is refused as such by the runtime, first.)
-    let same_rate = audio.sample_rate == model.mfsc_config().sample_rate;
+    let same_rate = sample_rate == model.mfsc_config().sample_rate;
     if let (Some(segs), Some(path), true) = (&segments, &opts.phones, same_rate) {
         // Labels of another recording, or in the wrong unit: say so, not "too many phone
         // events waiting" from the animator.
-        let seconds = audio.seconds();
+        let seconds = audio_seconds;
         if let Some(s) = segs.iter().find(|s| s.start > seconds + 0.5) {
             return Err(Error::Labels(labels::LabelError {
                 path: path.clone(),
@@ -232,16 +272,6 @@ pub fn compute(
             }));
         }
     }
-    if let wav::Pcm::F32(x) = &audio.pcm {
-        let over = x.iter().filter(|v| v.abs() > 1.0).count();
-        if over > 0 {
-            notes.push(format!(
-                "{over} float samples of {} lie outside [-1, 1] and were clipped to ±1 \
-                 (normalise the recording to avoid it)",
-                input.display()
-            ));
-        }
-    }
     let cfg = model.mfsc_config();
     let fps = f64::from(cfg.fps);
     let req = runtime::requirements(&model).map_err(|source| Error::Runtime {
@@ -250,26 +280,67 @@ pub fn compute(
     })?;
     let events = segments.as_deref().map(runtime::events).unwrap_or_default();
     let viewport = Viewport::fit(model.frame_px(), opts.frame.0, opts.frame.1);
-    let chunk = opts
-        .chunk
-        .unwrap_or((audio.sample_rate / 100) as usize)
-        .max(1);
+    let chunk = opts.chunk.unwrap_or((sample_rate / 100) as usize).max(1);
 
-    let bar = crate::progress::bar(audio.len() as u64, "animate", opts.progress);
+    let head = Head {
+        model: model.name().to_owned(),
+        precision,
+        sample_rate,
+        fps,
+        lookahead_ms: req.lookahead_ms,
+    };
+    // Reserved once, so a long recording's vectors never hold twice what they need.
+    let geometry = model.geometry();
+    let expected = (samples.div_ceil((geometry.hop * geometry.ratio) as u64) + 1) as usize;
+    let keep = opts.keep_frames || !opts.no_video || opts.visemes == Some(Source::Landmarks);
+    let k = model.dims().components;
+    let mut frames = Vec::with_capacity(if keep { expected } else { 0 });
+    let (mut times, mut gap) = (Vec::with_capacity(expected), Vec::with_capacity(expected));
+    let mut pca = Vec::with_capacity(expected * k);
+    let mut shown = Vec::with_capacity(expected);
+    let scale = f64::from(viewport.scale).max(1e-9);
+    let mut failed = None;
+
+    let bar = crate::progress::bar(samples, "animate", opts.progress);
     let started = Instant::now();
-    let frames = runtime::animate(&model, &audio, &events, viewport, chunk, |n| bar.inc(n))?;
+    let seen = runtime::animate_from(
+        &model,
+        &mut runtime::Streamed::new(reader),
+        &events,
+        viewport,
+        chunk,
+        |n| bar.inc(n),
+        |f| {
+            // Phones to show: the model's own for models that read them, the labels' otherwise.
+            let phone = match (&segments, arch.uses_phones()) {
+                (Some(s), false) => labels::phone_at(s, f.time),
+                _ => f.phone,
+            };
+            if failed.is_none() {
+                failed = sink(&head, &f, phone).err();
+            }
+            times.push(f.time);
+            gap.push(inner_gap(&f.landmarks) / scale);
+            pca.extend_from_slice(&f.pca);
+            shown.push(phone);
+            if keep {
+                frames.push(f);
+            }
+        },
+    )?;
     let runtime_seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
-
-    // Phones to show: the model's own for models that read them, the labels' otherwise.
-    let shown: Vec<Phone> = frames
-        .iter()
-        .map(|f| match (&segments, arch.uses_phones()) {
-            (Some(s), false) => labels::phone_at(s, f.time),
-            _ => f.phone,
-        })
-        .collect();
-    let times: Vec<f64> = frames.iter().map(|f| f.time).collect();
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    if seen.clipped > 0 {
+        notes.push(format!(
+            "{} float samples of {} lie outside [-1, 1] and were clipped to ±1 (normalise the \
+             recording to avoid it)",
+            seen.clipped,
+            input.display()
+        ));
+    }
 
     let weights = opts.visemes.map(|source| match (source, &segments) {
         (Source::Phones, Some(s)) => Ok(visemes::from_phones(s, &times)),
@@ -287,6 +358,10 @@ pub fn compute(
     let visemes = weights.transpose()?;
     Ok(Computed {
         frames,
+        times,
+        gap,
+        pca,
+        components: k,
         shown,
         segments,
         visemes,
@@ -294,8 +369,8 @@ pub fn compute(
         precision,
         lookahead_ms: req.lookahead_ms,
         fps,
-        sample_rate: audio.sample_rate,
-        audio_seconds: audio.seconds(),
+        sample_rate,
+        audio_seconds,
         runtime_seconds,
         viewport,
         notes,
@@ -310,8 +385,46 @@ pub fn run(
     opts: &Options,
     out: &Path,
 ) -> Result<Outputs, Error> {
+    let csv = out.join("landmarks.csv");
+    let json = out.join("landmarks.json");
+    // Both files are written as the frames come (opened at the first, so a refused input
+    // leaves nothing behind).
+    let mut files: Option<(Csv, std::io::BufWriter<std::fs::File>)> = None;
+    let mut written = 0usize;
+    let mut write_frame = |head: &Head, f: &AnimatedFrame, phone: Phone| -> Result<(), Error> {
+        if files.is_none() {
+            std::fs::create_dir_all(out).map_err(io(out))?;
+            let c = Csv::create(&csv)?;
+            let file = std::fs::File::create(&json).map_err(io(&json))?;
+            let mut j = std::io::BufWriter::new(file);
+            write_json_head(&mut j, head, model_path, input, opts, &json)?;
+            files = Some((c, j));
+        }
+        if let Some((c, j)) = &mut files {
+            c.row(f)?;
+            let sep: &[u8] = if written == 0 { b"" } else { b"," };
+            std::io::Write::write_all(j, sep).map_err(io(&json))?;
+            let frame = JsonFrame {
+                frame: f.index,
+                time: f.time,
+                phone: phone.name(),
+                pca: &f.pca,
+                landmarks: &f.landmarks,
+            };
+            serde_json::to_writer(&mut *j, &frame).map_err(|e| Error::Output {
+                path: json.clone(),
+                message: e.to_string(),
+            })?;
+        }
+        written += 1;
+        Ok(())
+    };
     let Computed {
         frames,
+        times,
+        gap,
+        pca,
+        components,
         shown,
         segments,
         visemes: weights,
@@ -319,45 +432,20 @@ pub fn run(
         precision,
         lookahead_ms,
         fps,
-        sample_rate,
+        sample_rate: _,
         audio_seconds,
         runtime_seconds,
-        viewport,
+        viewport: _,
         notes,
-    } = compute(model_bytes, model_path, input, opts)?;
-    std::fs::create_dir_all(out).map_err(io(out))?;
-    let times: Vec<f64> = frames.iter().map(|f| f.time).collect();
-    let csv = out.join("landmarks.csv");
-    write_csv(&csv, &frames)?;
-    let json = out.join("landmarks.json");
-    let doc = JsonOut {
-        format: "speechface-animation",
-        model: &model,
-        model_file: model_path.display().to_string(),
-        precision,
-        audio: input.display().to_string(),
-        sample_rate,
-        phones: opts.phones.as_ref().map(|p| p.display().to_string()),
-        fps,
-        frame_px: [opts.frame.0, opts.frame.1],
-        lookahead_ms,
-        frames: frames
-            .iter()
-            .zip(&shown)
-            .map(|(f, p)| JsonFrame {
-                frame: f.index,
-                time: f.time,
-                phone: p.name(),
-                pca: &f.pca,
-                landmarks: &f.landmarks,
-            })
-            .collect(),
-    };
-    let text = serde_json::to_string(&doc).map_err(|e| Error::Output {
-        path: json.clone(),
-        message: e.to_string(),
+    } = compute_with(model_bytes, model_path, input, opts, &mut write_frame)?;
+    let (c, mut j) = files.ok_or_else(|| Error::Output {
+        path: csv.clone(),
+        message: "no frames were made".into(),
     })?;
-    std::fs::write(&json, text).map_err(io(&json))?;
+    c.finish()?;
+    std::io::Write::write_all(&mut j, b"]}")
+        .and_then(|()| std::io::Write::flush(&mut j))
+        .map_err(io(&json))?;
 
     let viseme_file = match &weights {
         Some(w) => {
@@ -369,12 +457,7 @@ pub fn run(
     };
 
     let plot = out.join("pca.png");
-    let scale = f64::from(viewport.scale).max(1e-9);
-    let gap: Vec<f64> = frames
-        .iter()
-        .map(|f| inner_gap(&f.landmarks) / scale)
-        .collect();
-    let pca: Vec<&[f32]> = frames.iter().map(|f| &f.pca[..]).collect();
+    let pca: Vec<&[f32]> = pca.chunks_exact(components.max(1)).collect();
     let derived;
     let shown_segments: &[PhoneSegment] = match &segments {
         Some(s) => s,
@@ -450,8 +533,39 @@ pub fn run(
         mp4_note,
         visemes: viseme_file,
         notes,
-        frames,
+        frames: if opts.keep_frames { frames } else { Vec::new() },
+        frame_count: written,
     })
+}
+
+/// The JSON document up to its frames: `{"format":…,"lookahead_ms":…,"frames":[`.
+fn write_json_head(
+    w: &mut impl std::io::Write,
+    head: &Head,
+    model_path: &Path,
+    input: &Path,
+    opts: &Options,
+    json: &Path,
+) -> Result<(), Error> {
+    let doc = JsonOut {
+        format: "speechface-animation",
+        model: &head.model,
+        model_file: model_path.display().to_string(),
+        precision: head.precision,
+        audio: input.display().to_string(),
+        sample_rate: head.sample_rate,
+        phones: opts.phones.as_ref().map(|p| p.display().to_string()),
+        fps: head.fps,
+        frame_px: [opts.frame.0, opts.frame.1],
+        lookahead_ms: head.lookahead_ms,
+    };
+    let text = serde_json::to_string(&doc).map_err(|e| Error::Output {
+        path: json.to_owned(),
+        message: e.to_string(),
+    })?;
+    // The object without its closing brace, then the frames' array.
+    let open = text.strip_suffix('}').unwrap_or(&text);
+    write!(w, "{open},\"frames\":[").map_err(io(json))
 }
 
 /// The inner-lip gap of a frame (px of its frame).
@@ -495,20 +609,49 @@ fn segments_of(times: &[f64], phones: &[Phone], fps: f64) -> Vec<PhoneSegment> {
 
 /// Writes `frame,time,x0,y0,…,x35,y35`.
 pub fn write_csv(path: &Path, frames: &[AnimatedFrame]) -> Result<(), Error> {
-    use std::fmt::Write as _;
-    let mut text = String::from("frame,time");
-    for i in 0..LANDMARK_COUNT {
-        let _ = write!(text, ",x{i},y{i}");
-    }
-    text.push('\n');
+    let mut c = Csv::create(path)?;
     for f in frames {
-        let _ = write!(text, "{},{:.6}", f.index, f.time);
-        for [x, y] in f.landmarks {
-            let _ = write!(text, ",{x:.4},{y:.4}");
-        }
-        text.push('\n');
+        c.row(f)?;
     }
-    std::fs::write(path, text).map_err(io(path))
+    c.finish()
+}
+
+/// `landmarks.csv`, a row at a time.
+struct Csv {
+    w: std::io::BufWriter<std::fs::File>,
+    path: PathBuf,
+}
+
+impl Csv {
+    fn create(path: &Path) -> Result<Csv, Error> {
+        use std::io::Write as _;
+        let file = std::fs::File::create(path).map_err(io(path))?;
+        let mut w = std::io::BufWriter::new(file);
+        let mut head = String::from("frame,time");
+        for i in 0..LANDMARK_COUNT {
+            head.push_str(&format!(",x{i},y{i}"));
+        }
+        writeln!(w, "{head}").map_err(io(path))?;
+        Ok(Csv {
+            w,
+            path: path.to_owned(),
+        })
+    }
+
+    fn row(&mut self, f: &AnimatedFrame) -> Result<(), Error> {
+        use std::fmt::Write as _;
+        use std::io::Write as _;
+        let mut line = format!("{},{:.6}", f.index, f.time);
+        for [x, y] in f.landmarks {
+            let _ = write!(line, ",{x:.4},{y:.4}");
+        }
+        writeln!(self.w, "{line}").map_err(io(&self.path))
+    }
+
+    fn finish(mut self) -> Result<(), Error> {
+        use std::io::Write as _;
+        self.w.flush().map_err(io(&self.path))
+    }
 }
 
 impl Outputs {
@@ -520,7 +663,7 @@ impl Outputs {
             s,
             "{} frames at {} fps from {:.2} s of audio; the runtime ({}) took {:.3} s ({:.0}× real \
              time), lookahead {:.1} ms",
-            self.frames.len(),
+            self.frame_count,
             self.fps,
             self.audio_seconds,
             self.precision,

@@ -56,6 +56,16 @@ enum Command {
         /// PCA parameters, as the paper).
         #[arg(long, default_value_t = 0.0)]
         gap_weight: f64,
+        /// Spectral augmentation: stretch the mel axis of each training window by a factor
+        /// drawn from 1 ± this (0.1: ±10 %; vocal-tract-length perturbation).
+        #[arg(long, default_value_t = 0.0)]
+        freq_warp: f64,
+        /// Spectral augmentation: this many masks of up to 8 mel bands per training window.
+        #[arg(long, default_value_t = 0)]
+        freq_masks: usize,
+        /// Spectral augmentation: this many masks of up to 4 audio frames per training window.
+        #[arg(long, default_value_t = 0)]
+        time_masks: usize,
         /// Continue the run in OUT.
         #[arg(long)]
         resume: bool,
@@ -559,6 +569,9 @@ wrote {}",
             val_samples,
             device,
             gap_weight,
+            freq_warp,
+            freq_masks,
+            time_masks,
             resume,
             out,
         } => {
@@ -575,6 +588,14 @@ wrote {}",
             opts.val_samples = val_samples;
             opts.device = device;
             opts.gap_weight = gap_weight;
+            if !(0.0..0.5).contains(&freq_warp) {
+                return Err(format!("--freq-warp {freq_warp}: use 0 (none) up to 0.5").into());
+            }
+            opts.spec_augment = speechface_host::train::data::SpecAugment {
+                warp: freq_warp,
+                freq_masks,
+                time_masks,
+            };
             let s = training::train(&prepared, &out, &opts, resume, true)?;
             let params = s.info.model.parameters()?;
             let last = s.log.last();
@@ -666,6 +687,8 @@ wrote {}",
                 ffmpeg,
                 video_width,
                 progress: true,
+                // Streamed: memory does not grow with the recording.
+                keep_frames: false,
             };
             let o = speechface_host::animate::run(&bytes, &model, &input, &opts, &out)?;
             print!("{}", o.summary());

@@ -77,6 +77,94 @@ pub fn events(segments: &[PhoneSegment]) -> Vec<(Phone, f64)> {
     out
 }
 
+/// Where the animator's samples come from: a recording in memory or a WAV file read a chunk at
+/// a time ([`crate::wav::Reader`]).
+pub trait Source {
+    /// The file the samples are from (for errors).
+    fn path(&self) -> &Path;
+    /// Sample rate in Hz.
+    fn sample_rate(&self) -> u32;
+    /// Samples in all.
+    fn len(&self) -> u64;
+    /// The next `n` samples (fewer at the end).
+    fn next(&mut self, n: usize) -> Result<Samples<'_>, Error>;
+}
+
+/// A recording in memory as a [`Source`].
+pub struct InMemory<'a> {
+    audio: &'a Audio,
+    at: usize,
+}
+
+impl<'a> InMemory<'a> {
+    /// From the start of `audio`.
+    pub fn new(audio: &'a Audio) -> Self {
+        InMemory { audio, at: 0 }
+    }
+}
+
+impl Source for InMemory<'_> {
+    fn path(&self) -> &Path {
+        &self.audio.path
+    }
+    fn sample_rate(&self) -> u32 {
+        self.audio.sample_rate
+    }
+    fn len(&self) -> u64 {
+        self.audio.len() as u64
+    }
+    fn next(&mut self, n: usize) -> Result<Samples<'_>, Error> {
+        let (from, to) = (self.at, (self.at + n).min(self.audio.len()));
+        self.at = to;
+        Ok(match self.audio.samples() {
+            Samples::I16(s) => Samples::I16(&s[from..to]),
+            Samples::F32(s) => Samples::F32(&s[from..to]),
+        })
+    }
+}
+
+/// A WAV file streamed from disk as a [`Source`].
+pub struct Streamed<R: std::io::Read> {
+    reader: crate::wav::Reader<R>,
+    buf: crate::wav::Pcm,
+}
+
+impl<R: std::io::Read> Streamed<R> {
+    /// Streams `reader`'s samples.
+    pub fn new(reader: crate::wav::Reader<R>) -> Self {
+        let buf = reader.buffer();
+        Streamed { reader, buf }
+    }
+}
+
+impl<R: std::io::Read> Source for Streamed<R> {
+    fn path(&self) -> &Path {
+        self.reader.path()
+    }
+    fn sample_rate(&self) -> u32 {
+        self.reader.sample_rate()
+    }
+    fn len(&self) -> u64 {
+        self.reader.declared()
+    }
+    fn next(&mut self, n: usize) -> Result<Samples<'_>, Error> {
+        self.reader.next_chunk(n, &mut self.buf)?;
+        Ok(match &self.buf {
+            crate::wav::Pcm::I16(s) => Samples::I16(s),
+            crate::wav::Pcm::F32(s) => Samples::F32(s),
+        })
+    }
+}
+
+/// What [`animate_from`] saw of the audio.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct AudioSeen {
+    /// Samples pushed.
+    pub samples: u64,
+    /// Float samples outside `[-1, 1]` (the runtime clips them to ±1).
+    pub clipped: u64,
+}
+
 /// Runs the animator over a whole recording in chunks of `chunk` samples, pushing each phone
 /// event before the audio that reaches it, as a device would.
 pub fn animate(
@@ -85,21 +173,48 @@ pub fn animate(
     events: &[(Phone, f64)],
     viewport: Viewport,
     chunk: usize,
-    mut progress: impl FnMut(u64),
+    progress: impl FnMut(u64),
 ) -> Result<Vec<AnimatedFrame>, Error> {
+    let mut frames = Vec::new();
+    animate_from(
+        model,
+        &mut InMemory::new(audio),
+        events,
+        viewport,
+        chunk,
+        progress,
+        |f| frames.push(f),
+    )?;
+    Ok(frames)
+}
+
+/// [`animate`] from any [`Source`], each frame handed to `on_frame` as it comes: memory does not
+/// grow with the recording.
+pub fn animate_from(
+    model: &Model<'_>,
+    source: &mut impl Source,
+    events: &[(Phone, f64)],
+    viewport: Viewport,
+    chunk: usize,
+    mut progress: impl FnMut(u64),
+    mut on_frame: impl FnMut(AnimatedFrame),
+) -> Result<AudioSeen, Error> {
+    let path = source.path().to_owned();
     let rt = |source| Error::Runtime {
-        path: audio.path.clone(),
+        path: path.clone(),
         source,
     };
-    if audio.is_empty() {
+    let len = source.len();
+    if len == 0 {
         // As `features` refuses it: no frame can come of no audio.
         return Err(rt(speechface::Error::EmptyInput));
     }
     let cfg = model.mfsc_config();
-    if audio.sample_rate != cfg.sample_rate {
+    let rate = source.sample_rate();
+    if rate != cfg.sample_rate {
         return Err(Error::ModelRate {
-            path: audio.path.clone(),
-            file: audio.sample_rate,
+            path: path.clone(),
+            file: rate,
             model: cfg.sample_rate,
         });
     }
@@ -108,9 +223,8 @@ pub fn animate(
         let mut ws = vec![0u32; req.workspace_words];
         let mut anim = Animator::<N>::new(model, &mut ws).map_err(rt)?;
         anim.set_viewport(viewport);
-        let mut frames = Vec::new();
         let mut keep = |f: &speechface::animator::AnimFrame<'_>| {
-            frames.push(AnimatedFrame {
+            on_frame(AnimatedFrame {
                 index: f.index,
                 time: f.time,
                 phone: f.phone,
@@ -118,32 +232,41 @@ pub fn animate(
                 landmarks: *f.landmarks,
             })
         };
-        let rate = f64::from(audio.sample_rate);
+        let rate = f64::from(rate);
         let mut next_event = 0;
-        let len = audio.len();
-        let chunk = chunk.max(1);
-        let mut pushed = 0usize;
-        while pushed < len {
-            let n = chunk.min(len - pushed);
+        let chunk = chunk.max(1) as u64;
+        let mut seen = AudioSeen::default();
+        while seen.samples < len {
+            let n = chunk.min(len - seen.samples);
             while let Some(&(p, s)) = events.get(next_event) {
-                if s * rate > (pushed + n) as f64 {
+                if s * rate > (seen.samples + n) as f64 {
                     break;
                 }
                 anim.push_phone(p, s).map_err(rt)?;
                 next_event += 1;
             }
-            match audio.samples() {
-                Samples::I16(s) => anim.push_i16(&s[pushed..pushed + n], &mut keep),
-                Samples::F32(s) => anim.push_f32(&s[pushed..pushed + n], &mut keep),
+            let got = match source.next(n as usize)? {
+                Samples::I16(s) => {
+                    anim.push_i16(s, &mut keep);
+                    s.len()
+                }
+                Samples::F32(s) => {
+                    seen.clipped += s.iter().filter(|v| v.abs() > 1.0).count() as u64;
+                    anim.push_f32(s, &mut keep);
+                    s.len()
+                }
             };
-            pushed += n;
-            progress(n as u64);
+            if got == 0 {
+                break;
+            }
+            seen.samples += got as u64;
+            progress(got as u64);
         }
         for &(p, s) in &events[next_event..] {
             anim.push_phone(p, s).map_err(rt)?;
         }
         anim.finish(&mut keep);
-        frames
+        seen
     })
     .map_err(rt)
 }

@@ -63,116 +63,225 @@ impl Audio {
 /// Reads a mono WAV file, checking its rate against the runtime's supported set, its length
 /// against its header, and float samples for NaN and infinity.
 pub fn read(path: &Path) -> Result<Audio, Error> {
-    let file = std::fs::File::open(path).map_err(|source| Error::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    read_from(std::io::BufReader::new(file), path)
+    Reader::open(path)?.read_all()
 }
 
 /// [`read`] on a WAV file's bytes (`path` names it in errors). Whatever the bytes, the result is
 /// audio or an error, never a panic (fuzzed and mutation-tested).
 pub fn parse(bytes: &[u8], path: &Path) -> Result<Audio, Error> {
-    read_from(std::io::Cursor::new(bytes), path)
+    Reader::new(std::io::Cursor::new(bytes), path)?.read_all()
 }
 
-fn read_from<R: std::io::Read>(source: R, path: &Path) -> Result<Audio, Error> {
-    let wav_err = |source| Error::Wav {
-        path: path.to_owned(),
-        source,
-    };
-    let reader = hound::WavReader::new(source).map_err(|e| match e {
-        // A header cut short is a bad WAV file, not an I/O failure.
-        e if is_short_read(&e) => wav_err(e),
-        hound::Error::IoError(source) => Error::Io {
+/// How a file's samples come out: 16-bit as integers, the rest as `f32` scaled by this.
+#[derive(Debug, Clone, Copy)]
+enum Kind {
+    I16,
+    Int(f64),
+    F32,
+}
+
+/// A WAV file read a chunk at a time, with [`read`]'s checks, so memory does not grow with the
+/// recording (what `animate` streams through).
+pub struct Reader<R: std::io::Read> {
+    inner: hound::WavReader<R>,
+    path: PathBuf,
+    kind: Kind,
+    sample_rate: u32,
+    declared: u64,
+    done: u64,
+}
+
+impl Reader<std::io::BufReader<std::fs::File>> {
+    /// Opens `path` and checks its header (mono, a supported rate, a sample format the runtime
+    /// reads).
+    pub fn open(path: &Path) -> Result<Self, Error> {
+        let file = std::fs::File::open(path).map_err(|source| Error::Io {
             path: path.to_owned(),
             source,
-        },
-        other => wav_err(other),
-    })?;
-    let spec = reader.spec();
-    if spec.channels != 1 {
-        return Err(Error::NotMono {
-            path: path.to_owned(),
-            channels: spec.channels,
-        });
+        })?;
+        Reader::new(std::io::BufReader::new(file), path)
     }
-    if !SUPPORTED_SAMPLE_RATES.contains(&spec.sample_rate) {
-        return Err(Error::Runtime {
-            path: path.to_owned(),
-            source: speechface::Error::UnsupportedSampleRate {
-                rate: spec.sample_rate,
-            },
-        });
-    }
-    let declared = u64::from(reader.len());
-    let truncated = |read: usize| Error::TruncatedWav {
-        path: path.to_owned(),
-        declared,
-        read: read as u64,
-    };
-    let pcm = match (spec.sample_format, spec.bits_per_sample) {
-        (hound::SampleFormat::Int, 16) => {
-            Pcm::I16(collect(reader.into_samples::<i16>(), &truncated, &wav_err)?)
-        }
-        (hound::SampleFormat::Int, bits @ (8 | 24 | 32)) => {
-            let scale = 1.0 / f64::from(1u32 << (bits - 1));
-            let ints = collect(reader.into_samples::<i32>(), &truncated, &wav_err)?;
-            Pcm::F32(
-                ints.into_iter()
-                    .map(|s| (f64::from(s) * scale) as f32)
-                    .collect(),
-            )
-        }
-        (hound::SampleFormat::Float, 32) => {
-            let floats = collect(reader.into_samples::<f32>(), &truncated, &wav_err)?;
-            if let Some((index, &value)) = floats.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-                return Err(Error::NonFiniteSample {
-                    path: path.to_owned(),
-                    index,
-                    seconds: index as f64 / f64::from(spec.sample_rate),
-                    value,
-                });
-            }
-            Pcm::F32(floats)
-        }
-        (format, bits) => {
-            let format = if format == hound::SampleFormat::Int {
-                "integer"
-            } else {
-                "float"
-            };
-            return Err(Error::SampleFormat {
-                path: path.to_owned(),
-                bits,
-                format,
-            });
-        }
-    };
-    Ok(Audio {
-        path: path.to_owned(),
-        sample_rate: spec.sample_rate,
-        pcm,
-    })
 }
 
-fn collect<T, R: std::io::Read>(
-    samples: hound::WavIntoSamples<R, T>,
+impl<R: std::io::Read> Reader<R> {
+    /// Reads the header from `source` (`path` names it in errors).
+    pub fn new(source: R, path: &Path) -> Result<Self, Error> {
+        let wav_err = |source| Error::Wav {
+            path: path.to_owned(),
+            source,
+        };
+        let inner = hound::WavReader::new(source).map_err(|e| match e {
+            // A header cut short is a bad WAV file, not an I/O failure.
+            e if is_short_read(&e) => wav_err(e),
+            hound::Error::IoError(source) => Error::Io {
+                path: path.to_owned(),
+                source,
+            },
+            other => wav_err(other),
+        })?;
+        let spec = inner.spec();
+        if spec.channels != 1 {
+            return Err(Error::NotMono {
+                path: path.to_owned(),
+                channels: spec.channels,
+            });
+        }
+        if !SUPPORTED_SAMPLE_RATES.contains(&spec.sample_rate) {
+            return Err(Error::Runtime {
+                path: path.to_owned(),
+                source: speechface::Error::UnsupportedSampleRate {
+                    rate: spec.sample_rate,
+                },
+            });
+        }
+        let kind = match (spec.sample_format, spec.bits_per_sample) {
+            (hound::SampleFormat::Int, 16) => Kind::I16,
+            (hound::SampleFormat::Int, bits @ (8 | 24 | 32)) => {
+                Kind::Int(1.0 / f64::from(1u32 << (bits - 1)))
+            }
+            (hound::SampleFormat::Float, 32) => Kind::F32,
+            (format, bits) => {
+                let format = if format == hound::SampleFormat::Int {
+                    "integer"
+                } else {
+                    "float"
+                };
+                return Err(Error::SampleFormat {
+                    path: path.to_owned(),
+                    bits,
+                    format,
+                });
+            }
+        };
+        Ok(Reader {
+            sample_rate: spec.sample_rate,
+            declared: u64::from(inner.len()),
+            inner,
+            path: path.to_owned(),
+            kind,
+            done: 0,
+        })
+    }
+
+    /// Sample rate in Hz (one of the runtime's).
+    pub fn sample_rate(&self) -> u32 {
+        self.sample_rate
+    }
+
+    /// Samples the header declares.
+    pub fn declared(&self) -> u64 {
+        self.declared
+    }
+
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// An empty buffer of the kind [`Reader::next_chunk`] fills: `I16` for 16-bit files.
+    pub fn buffer(&self) -> Pcm {
+        match self.kind {
+            Kind::I16 => Pcm::I16(Vec::new()),
+            _ => Pcm::F32(Vec::new()),
+        }
+    }
+
+    /// Replaces `buf`'s samples with the next `n` (fewer at the end; none once all are read).
+    /// Fails on a file shorter than its header says and on a NaN or infinite float sample.
+    pub fn next_chunk(&mut self, n: usize, buf: &mut Pcm) -> Result<usize, Error> {
+        let left = self.declared - self.done;
+        let n = (n as u64).min(left) as usize;
+        let fits = matches!(
+            (self.kind, &*buf),
+            (Kind::I16, Pcm::I16(_)) | (Kind::Int(_) | Kind::F32, Pcm::F32(_))
+        );
+        if !fits {
+            *buf = self.buffer();
+        }
+        let (path, declared, done) = (&self.path, self.declared, self.done);
+        let wav_err = |source| Error::Wav {
+            path: path.to_owned(),
+            source,
+        };
+        let truncated = |read: usize| Error::TruncatedWav {
+            path: path.to_owned(),
+            declared,
+            read: done + read as u64,
+        };
+        match (self.kind, buf) {
+            (Kind::I16, Pcm::I16(out)) => {
+                out.clear();
+                take(self.inner.samples::<i16>(), n, out, &truncated, &wav_err)?;
+            }
+            (Kind::Int(scale), Pcm::F32(out)) => {
+                out.clear();
+                let mut ints = Vec::with_capacity(n);
+                take(
+                    self.inner.samples::<i32>(),
+                    n,
+                    &mut ints,
+                    &truncated,
+                    &wav_err,
+                )?;
+                out.extend(ints.into_iter().map(|s| (f64::from(s) * scale) as f32));
+            }
+            (Kind::F32, Pcm::F32(out)) => {
+                out.clear();
+                take(self.inner.samples::<f32>(), n, out, &truncated, &wav_err)?;
+                if let Some((i, &value)) = out.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+                    let index = (done as usize).saturating_add(i);
+                    return Err(Error::NonFiniteSample {
+                        path: path.to_owned(),
+                        index,
+                        seconds: index as f64 / f64::from(self.sample_rate),
+                        value,
+                    });
+                }
+            }
+            // Made to fit above.
+            _ => {}
+        }
+        self.done += n as u64;
+        Ok(n)
+    }
+
+    /// Every remaining sample, as one recording.
+    pub fn read_all(mut self) -> Result<Audio, Error> {
+        // Chunks of a second at most, so a header declaring billions of samples costs only
+        // what the file holds.
+        let mut pcm = self.buffer();
+        let mut chunk = self.buffer();
+        while self.next_chunk(1 << 16, &mut chunk)? > 0 {
+            match (&mut pcm, &chunk) {
+                (Pcm::I16(all), Pcm::I16(c)) => all.extend_from_slice(c),
+                (Pcm::F32(all), Pcm::F32(c)) => all.extend_from_slice(c),
+                _ => {}
+            }
+        }
+        Ok(Audio {
+            path: self.path,
+            sample_rate: self.sample_rate,
+            pcm,
+        })
+    }
+}
+
+/// Appends up to `n` samples of `samples` to `out`.
+fn take<T: hound::Sample, S: Iterator<Item = hound::Result<T>>>(
+    samples: S,
+    n: usize,
+    out: &mut Vec<T>,
     truncated: &dyn Fn(usize) -> Error,
     other: &dyn Fn(hound::Error) -> Error,
-) -> Result<Vec<T>, Error>
-where
-    T: hound::Sample,
-{
-    let mut out = Vec::new();
-    for s in samples {
+) -> Result<(), Error> {
+    for s in samples.take(n) {
         match s {
             Ok(v) => out.push(v),
             Err(e) if is_short_read(&e) => return Err(truncated(out.len())),
             Err(e) => return Err(other(e)),
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// Whether hound's error means the data ended early: it says "Failed to read enough bytes."
@@ -235,6 +344,54 @@ mod tests {
             bits_per_sample: bits,
             sample_format: format,
         }
+    }
+
+    #[test]
+    fn a_reader_gives_the_file_in_chunks_and_finds_a_short_file_where_it_ends() {
+        let p = tmp("chunks.wav");
+        let x: Vec<i16> = (0..10_007)
+            .map(|i| (i * 37 % 60_000 - 30_000) as i16)
+            .collect();
+        write_i16(&p, 16_000, &x).unwrap();
+        let mut r = Reader::open(&p).unwrap();
+        assert_eq!((r.sample_rate(), r.declared()), (16_000, 10_007));
+        let (mut all, mut buf) = (Vec::new(), r.buffer());
+        // A buffer of the wrong kind is replaced, not misread.
+        let mut wrong = Pcm::F32(vec![1.0]);
+        assert_eq!(r.next_chunk(7, &mut wrong).unwrap(), 7);
+        assert_eq!(wrong, Pcm::I16(x[..7].to_vec()));
+        all.extend_from_slice(&x[..7]);
+        while r.next_chunk(1000, &mut buf).unwrap() > 0 {
+            let Pcm::I16(c) = &buf else { panic!("16-bit") };
+            assert!(c.len() <= 1000);
+            all.extend_from_slice(c);
+        }
+        assert_eq!(all, x);
+        // Cut the data short: the chunk that reaches the cut reports how much was there.
+        let bytes = std::fs::read(&p).unwrap();
+        let cut = tmp("chunks-cut.wav");
+        std::fs::write(&cut, &bytes[..44 + 2 * 5000]).unwrap();
+        let mut r = Reader::open(&cut).unwrap();
+        let mut buf = r.buffer();
+        let mut got = 0;
+        let e = loop {
+            match r.next_chunk(1000, &mut buf) {
+                Ok(n) => got += n,
+                Err(e) => break e,
+            }
+        };
+        assert_eq!(got, 5000);
+        assert!(
+            matches!(
+                e,
+                Error::TruncatedWav {
+                    declared: 10_007,
+                    read: 5000,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 
     #[test]

@@ -55,7 +55,7 @@ impl Run {
         let config = &self.info.model;
         let mut out = Vec::with_capacity(samples.len() * config.output);
         for chunk in samples.chunks(512) {
-            let b = batch(prepared, config, chunk, &self.device);
+            let b = batch(prepared, config, chunk, &self.device, None);
             let y = self
                 .net
                 .forward(b.phones, b.audio)

@@ -14,7 +14,7 @@ use burn::prelude::*;
 use burn::store::ModuleRecord;
 use serde::{Deserialize, Serialize};
 
-use super::data::{batch, dims};
+use super::data::{SpecAugment, batch, dims};
 use super::model::{Arch, ModelConfig, Net, Sizes};
 use crate::prepare::{Part, Prepared};
 use crate::synth::rng::Rng;
@@ -80,6 +80,9 @@ pub struct TrainOptions {
     /// 30's in shape space), so this weighs the errors that open or close the lips.
     #[serde(default)]
     pub gap_weight: f64,
+    /// Spectral augmentation of the training windows (none by default).
+    #[serde(default)]
+    pub spec_augment: SpecAugment,
 }
 
 impl TrainOptions {
@@ -98,6 +101,7 @@ impl TrainOptions {
             val_samples: None,
             device: DeviceChoice::Flex,
             gap_weight: 0.0,
+            spec_augment: SpecAugment::default(),
         }
     }
 }
@@ -250,7 +254,7 @@ pub fn mse(
     let device = device.clone().inner();
     let (mut sum, mut n) = (0.0f64, 0usize);
     for chunk in samples.chunks(512) {
-        let b = batch(prepared, config, chunk, &device);
+        let b = batch(prepared, config, chunk, &device, None);
         let err: f32 = net
             .forward(b.phones, b.audio)
             .sub(b.targets)
@@ -377,6 +381,8 @@ pub fn train(
         // Reseeding per epoch makes a resumed run continue exactly as an uninterrupted one.
         base.seed(opts.seed.wrapping_add(1 + epoch as u64));
         let mut rng = root.fork(epoch as u64);
+        // Its own stream, so a run without augmentation draws exactly what it drew before.
+        let mut aug_rng = root.fork((1u64 << 32) | epoch as u64);
         train_samples.sort_unstable();
         for i in (1..train_samples.len()).rev() {
             train_samples.swap(i, rng.below(i + 1));
@@ -386,7 +392,13 @@ pub fn train(
             .chunks(opts.batch.max(1))
             .enumerate()
         {
-            let b = batch(&prepared, &config, chunk, &device);
+            let b = batch(
+                &prepared,
+                &config,
+                chunk,
+                &device,
+                Some((&opts.spec_augment, &mut aug_rng)),
+            );
             let err = net.forward(b.phones, b.audio).sub(b.targets);
             let mut loss = err.clone().powi_scalar(2).mean();
             if let Some(g) = &gap {
