@@ -40,4 +40,7 @@ for pair in multimodal:multimodal speech:audio; do
         --command "models/regenerate.sh (speechface ${STUDY[*]}, then convert, parity, card)" \
         --out "models/$name.md"
 done
-echo "regenerated: models/tiny-multimodal.{sfm,md} models/tiny-audio.{sfm,md}"
+# The firmware example's signed copy (firmware-example/signed/sign.sh does the same).
+"$B" sign models/tiny-multimodal.sfm --key firmware-example/signed/demo.secret \
+    --out firmware-example/signed/tiny-multimodal.sfm
+echo "regenerated: models/tiny-multimodal.{sfm,md} models/tiny-audio.{sfm,md}, firmware-example/signed/tiny-multimodal.sfm"

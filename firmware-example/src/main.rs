@@ -32,8 +32,12 @@ use actuators::{Actuators, PwmFailed, RecordingPwm};
 use clip::{AudioSource, ClipSource, Wav, WavError};
 use count::Counter;
 
-/// The shipped model: borrowed in place from flash, never copied to RAM.
-static MODEL: &[u8] = include_bytes!("../../models/tiny-multimodal.sfm");
+/// The shipped model, signed with the demo key (`signed/sign.sh`): borrowed in place from flash,
+/// never copied to RAM.
+static MODEL: &[u8] = include_bytes!("../signed/tiny-multimodal.sfm");
+/// The public key the model must be signed with (64 hexadecimal digits, `speechface keygen`'s
+/// NAME.public). A real device holds its maker's key here.
+static PUBLIC_KEY: &str = include_str!("../signed/demo.public");
 /// The bundled clip: CMU ARCTIC a0009, 16 kHz mono 16-bit.
 static CLIP: &[u8] = include_bytes!("../../tests/data/arctic_a0009.wav");
 
@@ -57,6 +61,7 @@ enum Failure {
     Pwm(PwmFailed),
     Peripherals,
     Kernel { n: usize, rows: usize },
+    PublicKey,
 }
 
 impl From<speechface::Error> for Failure {
@@ -95,8 +100,36 @@ fn main() -> ! {
     semihosting::process::exit(code)
 }
 
+/// The 32 bytes of a public key file's 64 hexadecimal digits.
+fn public_key(text: &str) -> Result<[u8; 32], Failure> {
+    let hex = text.trim().as_bytes();
+    if hex.len() != 64 {
+        return Err(Failure::PublicKey);
+    }
+    let digit = |c: u8| match c {
+        b'0'..=b'9' => Ok(c - b'0'),
+        b'a'..=b'f' => Ok(c - b'a' + 10),
+        b'A'..=b'F' => Ok(c - b'A' + 10),
+        _ => Err(Failure::PublicKey),
+    };
+    let mut key = [0u8; 32];
+    for (k, pair) in key.iter_mut().zip(hex.chunks_exact(2)) {
+        *k = digit(pair[0])? << 4 | digit(pair[1])?;
+    }
+    Ok(key)
+}
+
 fn run() -> Result<(), Failure> {
-    let model = Model::from_bytes(MODEL)?;
+    let counter = Counter::start(
+        cortex_m::Peripherals::take()
+            .ok_or(Failure::Peripherals)?
+            .SYST,
+    );
+    // The signed path: a model whose signature is not the key's is never loaded.
+    let key = public_key(PUBLIC_KEY)?;
+    let t = counter.now();
+    let model = Model::from_bytes_signed(MODEL, &key)?;
+    let verify_instructions = counter.since(t);
     let precision = match model.precision() {
         Precision::Int8 => "int8",
         Precision::F32 => "f32",
@@ -108,6 +141,14 @@ fn run() -> Result<(), Failure> {
         precision,
         MODEL.len()
     );
+    defmt::println!(
+        "model signature: Ed25519, verified with the key starting {=u32:x}",
+        u32::from_be_bytes([key[0], key[1], key[2], key[3]])
+    );
+    defmt::println!(
+        "measure: signature check and load {=u64} instructions",
+        verify_instructions
+    );
     let wav = Wav::parse(CLIP).map_err(Failure::Clip)?;
     let rate = model.mfsc_config().sample_rate;
     if wav.sample_rate != rate {
@@ -116,11 +157,6 @@ fn run() -> Result<(), Failure> {
             model: rate,
         });
     }
-    let counter = Counter::start(
-        cortex_m::Peripherals::take()
-            .ok_or(Failure::Peripherals)?
-            .SYST,
-    );
     let t = counter.now();
     count::nops_4000();
     defmt::println!(

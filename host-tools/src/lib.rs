@@ -36,6 +36,7 @@ pub mod render;
 pub mod report;
 pub mod runtime;
 pub mod shape;
+pub mod signing;
 pub mod speech_eval;
 #[cfg(feature = "train")]
 pub mod study;

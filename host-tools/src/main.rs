@@ -194,6 +194,34 @@ enum Command {
         #[arg(long)]
         ffmpeg: Option<PathBuf>,
     },
+    /// Make an Ed25519 key pair for signing models: NAME.secret (keep it) and NAME.public (for
+    /// the devices)
+    Keygen {
+        /// NAME: writes NAME.secret and NAME.public (never over existing files).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Sign a model file with a secret key: devices that require it load it with
+    /// `Model::from_bytes_signed`; it still loads everywhere else
+    Sign {
+        /// The model file (.sfm), signed or not (an earlier signature is replaced).
+        model: PathBuf,
+        /// The secret key (`keygen`'s NAME.secret).
+        #[arg(long)]
+        key: PathBuf,
+        /// The signed model file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Check a model's signature against a public key, as a device that requires it does; exits
+    /// non-zero when it is missing or does not match
+    Verify {
+        /// The model file (.sfm).
+        model: PathBuf,
+        /// The public key (`keygen`'s NAME.public).
+        #[arg(long)]
+        public_key: PathBuf,
+    },
     /// Write a model card (NAME.md) from a model file and the reports that made it.
     Card {
         /// The model file (.sfm).
@@ -692,6 +720,28 @@ wrote {}",
             };
             let o = speechface_host::animate::run(&bytes, &model, &input, &opts, &out)?;
             print!("{}", o.summary());
+            Ok(())
+        }
+        Command::Keygen { out } => {
+            let (secret, public) = speechface_host::signing::keygen(&out)?;
+            println!(
+                "wrote {} (keep it to yourself) and {} (for the devices)",
+                secret.display(),
+                public.display()
+            );
+            Ok(())
+        }
+        Command::Sign { model, key, out } => {
+            let bytes = speechface_host::runtime::read_model(&model)?;
+            let signed = speechface_host::signing::sign(&bytes, &model, &key)?;
+            std::fs::write(&out, signed).map_err(|e| format!("{}: {e}", out.display()))?;
+            println!("wrote {} (signed with {})", out.display(), key.display());
+            Ok(())
+        }
+        Command::Verify { model, public_key } => {
+            let bytes = speechface_host::runtime::read_model(&model)?;
+            let key = speechface_host::signing::verify(&bytes, &model, &public_key)?;
+            println!("{}: signed with the key {key}", model.display());
             Ok(())
         }
         Command::Card {

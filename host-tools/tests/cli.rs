@@ -207,7 +207,11 @@ fn bad_inputs_fail_with_a_clear_message() {
             tmp(&dir, "f.csv").to_str().unwrap(),
         ]);
         let err = String::from_utf8_lossy(&run.stderr);
-        assert_eq!(run.status.success(), ok, "--fps {fps} --ratio {ratio}: {err}");
+        assert_eq!(
+            run.status.success(),
+            ok,
+            "--fps {fps} --ratio {ratio}: {err}"
+        );
         if !ok {
             assert_eq!(run.status.code(), Some(1), "--fps {fps}: {err}");
             assert!(err.contains(says), "--fps {fps} --ratio {ratio}: {err}");

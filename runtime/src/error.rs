@@ -91,6 +91,12 @@ pub enum Error {
         /// Which numbers.
         what: &'static str,
     },
+    /// A signature was required ([`Model::from_bytes_signed`](crate::model::Model)) but the
+    /// file has none.
+    ModelUnsigned,
+    /// The file's signature is not the given public key's over its bytes: changed after signing,
+    /// or signed with another key.
+    ModelSignature,
     /// The model uses a layer or activation this runtime does not implement.
     UnsupportedOperator {
         /// Which.
@@ -227,6 +233,14 @@ impl fmt::Display for Error {
                 f,
                 "model value out of range ({what}): no trained model comes near these limits; \
                  convert it again with `speechface convert`"
+            ),
+            Error::ModelUnsigned => f.write_str(
+                "model is not signed, and a signature is required: sign it with `speechface \
+                 sign MODEL --key KEY.secret`",
+            ),
+            Error::ModelSignature => f.write_str(
+                "model signature does not match the public key: the file was changed after \
+                 signing, or signed with another key; do not load it",
             ),
             Error::UnsupportedOperator { what } => {
                 write!(f, "model uses an operator this runtime lacks: {what}")

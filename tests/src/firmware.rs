@@ -29,9 +29,16 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The shipped model the firmware includes.
+/// The model the firmware includes: the shipped multimodal model signed with the demo key
+/// (`firmware-example/signed/`).
 pub fn model_bytes() -> Vec<u8> {
-    std::fs::read(root().join("models/tiny-multimodal.sfm")).unwrap()
+    std::fs::read(root().join("firmware-example/signed/tiny-multimodal.sfm")).unwrap()
+}
+
+/// The demo public key the firmware checks the model's signature with.
+pub fn public_key() -> [u8; 32] {
+    speechface_host::signing::read_public_key(&root().join("firmware-example/signed/demo.public"))
+        .unwrap()
 }
 
 /// The clip.
@@ -82,6 +89,14 @@ pub fn expected_log() -> String {
             Precision::F32 => "f32",
         },
         bytes.len()
+    )
+    .unwrap();
+    let key = public_key();
+    Model::from_bytes_signed(&bytes, &key).expect("the firmware's model is signed with its key");
+    writeln!(
+        s,
+        "model signature: Ed25519, verified with the key starting {:x}",
+        u32::from_be_bytes([key[0], key[1], key[2], key[3]])
     )
     .unwrap();
     // The firmware's own check of its DSP kernels against the reference kernels (29 shapes).

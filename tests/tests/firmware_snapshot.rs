@@ -38,3 +38,27 @@ fn the_expected_firmware_log_is_what_the_host_runtime_computes() {
     // One line per video frame of the 3.10 s clip.
     assert_eq!(log.lines().filter(|l| l.starts_with("frame ")).count(), 78);
 }
+
+#[test]
+fn the_firmware_s_signed_model_is_the_shipped_one_signed_with_the_demo_key() {
+    // `firmware-example/signed/sign.sh` makes it; after regenerating the shipped models, run it.
+    let dir = root().join("firmware-example/signed");
+    let shipped = std::fs::read(root().join("models/tiny-multimodal.sfm")).unwrap();
+    let signed = speechface_host::signing::sign(
+        &shipped,
+        std::path::Path::new("tiny-multimodal.sfm"),
+        &dir.join("demo.secret"),
+    )
+    .unwrap();
+    let committed = std::fs::read(dir.join("tiny-multimodal.sfm")).unwrap();
+    assert!(
+        committed == signed,
+        "firmware-example/signed/tiny-multimodal.sfm is stale: run firmware-example/signed/sign.sh"
+    );
+    speechface_host::signing::verify(
+        &committed,
+        std::path::Path::new("tiny-multimodal.sfm"),
+        &dir.join("demo.public"),
+    )
+    .unwrap();
+}

@@ -7,10 +7,19 @@
 //! |---|---|
 //! | 0..4 | magic `SFMD` |
 //! | 4..6 | format version, `u16` little-endian ([`FORMAT_VERSION`]) |
-//! | 6..8 | reserved, zero |
+//! | 6..8 | flags, `u16` little-endian: bit 0 [`FLAG_SIGNED`]; the other bits zero |
 //! | 8..12 | payload length `n`, `u32` little-endian |
 //! | 12..16 | CRC-32 of the payload ([`crate::crc32`]), `u32` little-endian |
 //! | 16..16+n | payload: a postcard-encoded [`Blob`] |
+//! | 16+n..16+n+64 | signed files only: the Ed25519 signature of bytes `0..16+n` |
+//!
+//! # Signed models
+//! CRC-32 catches damage; a signature says who made the file. `speechface sign` sets
+//! [`FLAG_SIGNED`] and appends an Ed25519 signature (RFC 8032) of the header and payload. A
+//! device that requires it loads with [`Model::from_bytes_signed`] (cargo feature
+//! `signatures`), which refuses unsigned files, other keys' signatures and any byte changed
+//! after signing — also when the changer fixed the checksum. [`Model::from_bytes`] loads signed
+//! files too, checking only the checksum.
 //!
 //! [`Model::from_bytes`] checks the header, the checksum, the encoding and every dimension and
 //! value the network and the animator rely on, and returns a typed [`Error`] otherwise; whatever
@@ -66,6 +75,12 @@ pub const MAGIC: [u8; 4] = *b"SFMD";
 pub const FORMAT_VERSION: u16 = 1;
 /// Header bytes before the payload.
 pub const HEADER_LEN: usize = 16;
+/// Header flag (bytes 6..8): a signature follows the payload.
+pub const FLAG_SIGNED: u16 = 1;
+/// Bytes of the signature of a signed file.
+pub const SIGNATURE_LEN: usize = 64;
+/// Bytes of an Ed25519 public key.
+pub const PUBLIC_KEY_LEN: usize = 32;
 /// Largest layer width accepted.
 pub const MAX_WIDTH: u32 = 1 << 14;
 /// The largest magnitude of any stored float (weights, biases, scales, means, shape basis).
@@ -191,47 +206,81 @@ fn bounded_f32s(bytes: &[u8], n: u64, what: &'static str) -> Result<(), Error> {
     }
 }
 
-impl<'a> Model<'a> {
-    /// Checks and opens a model file (the bytes of a `.sfm`).
-    pub fn from_bytes(bytes: &'a [u8]) -> Result<Model<'a>, Error> {
-        if bytes.len() < HEADER_LEN {
-            return Err(if bytes.len() >= 4 && bytes[..4] != MAGIC {
-                Error::ModelBadMagic
-            } else {
-                Error::ModelTruncated {
-                    expected: HEADER_LEN as u32,
-                    actual: bytes.len() as u32,
-                }
-            });
-        }
-        if bytes[..4] != MAGIC {
-            return Err(Error::ModelBadMagic);
-        }
-        let version = u16::from_le_bytes([bytes[4], bytes[5]]);
-        if version != FORMAT_VERSION {
-            return Err(Error::ModelVersion {
-                found: version,
-                supported: FORMAT_VERSION,
-            });
-        }
-        if bytes[6..8] != [0, 0] {
-            return Err(inconsistent(
-                "reserved header bytes 6..8 are not zero (damaged, or a format this runtime predates)",
-            ));
-        }
-        let n = u32_le(bytes, 8).unwrap_or(0) as usize;
-        let stored = u32_le(bytes, 12).unwrap_or(0);
-        let available = bytes.len() - HEADER_LEN;
-        if n > available {
-            return Err(Error::ModelTruncated {
-                expected: (HEADER_LEN + n).min(u32::MAX as usize) as u32,
+/// A file's parts: the signed part (header and payload), and the signature if it has one.
+/// Checks only the header's shape: magic, version, flags and length.
+pub fn split(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), Error> {
+    if bytes.len() < HEADER_LEN {
+        return Err(if bytes.len() >= 4 && bytes[..4] != MAGIC {
+            Error::ModelBadMagic
+        } else {
+            Error::ModelTruncated {
+                expected: HEADER_LEN as u32,
                 actual: bytes.len() as u32,
-            });
-        }
-        if n < available {
-            return Err(inconsistent("bytes after the payload"));
-        }
-        let payload = &bytes[HEADER_LEN..];
+            }
+        });
+    }
+    if bytes[..4] != MAGIC {
+        return Err(Error::ModelBadMagic);
+    }
+    let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+    if version != FORMAT_VERSION {
+        return Err(Error::ModelVersion {
+            found: version,
+            supported: FORMAT_VERSION,
+        });
+    }
+    let flags = u16::from_le_bytes([bytes[6], bytes[7]]);
+    if flags & !FLAG_SIGNED != 0 {
+        return Err(inconsistent(
+            "unknown header flags in bytes 6..8 (damaged, or a format this runtime predates)",
+        ));
+    }
+    let tail = if flags & FLAG_SIGNED != 0 {
+        SIGNATURE_LEN
+    } else {
+        0
+    };
+    let n = u32_le(bytes, 8).unwrap_or(0) as usize;
+    let available = bytes.len() - HEADER_LEN;
+    // In u64: on 32-bit targets `n + tail` could wrap.
+    if n as u64 + tail as u64 > available as u64 {
+        return Err(Error::ModelTruncated {
+            expected: (HEADER_LEN as u64 + n as u64 + tail as u64).min(u64::from(u32::MAX)) as u32,
+            actual: bytes.len() as u32,
+        });
+    }
+    if n + tail < available {
+        return Err(inconsistent("bytes after the payload"));
+    }
+    let (signed, signature) = bytes.split_at(HEADER_LEN + n);
+    Ok((signed, (tail > 0).then_some(signature)))
+}
+
+impl<'a> Model<'a> {
+    /// Checks and opens a signed model file, verifying its Ed25519 signature with `public_key`
+    /// before anything else: [`Error::ModelUnsigned`] for a file without one,
+    /// [`Error::ModelSignature`] for a signature that is not `public_key`'s over these bytes.
+    #[cfg(feature = "signatures")]
+    pub fn from_bytes_signed(
+        bytes: &'a [u8],
+        public_key: &[u8; PUBLIC_KEY_LEN],
+    ) -> Result<Model<'a>, Error> {
+        let (signed, signature) = split(bytes)?;
+        let signature = signature.ok_or(Error::ModelUnsigned)?;
+        let key = ed25519_compact::PublicKey::new(*public_key);
+        let sig =
+            ed25519_compact::Signature::from_slice(signature).map_err(|_| Error::ModelSignature)?;
+        key.verify(signed, &sig)
+            .map_err(|_| Error::ModelSignature)?;
+        Model::from_bytes(bytes)
+    }
+
+    /// Checks and opens a model file (the bytes of a `.sfm`). A signed file loads too: its
+    /// signature is not checked (use [`Model::from_bytes_signed`] to require it).
+    pub fn from_bytes(bytes: &'a [u8]) -> Result<Model<'a>, Error> {
+        let (signed, _) = split(bytes)?;
+        let stored = u32_le(signed, 12).unwrap_or(0);
+        let payload = &signed[HEADER_LEN..];
         let computed = crc32(payload);
         if computed != stored {
             return Err(Error::ModelChecksum { stored, computed });
@@ -749,17 +798,24 @@ mod tests {
                 "cut at {cut}"
             );
         }
-        for at in [6, 7] {
+        for (at, bit) in [(6, 2), (6, 0x80), (7, 1)] {
             let mut b = good.clone();
-            b[at] = 1;
+            b[at] |= bit;
             assert!(
                 matches!(
                     Model::from_bytes(&b),
-                    Err(Error::ModelInconsistent { what }) if what.contains("reserved")
+                    Err(Error::ModelInconsistent { what }) if what.contains("flags")
                 ),
                 "byte {at}"
             );
         }
+        // The signed flag without the 64 bytes of a signature: truncated.
+        let mut b = good.clone();
+        b[6] = 1;
+        assert!(matches!(
+            Model::from_bytes(&b),
+            Err(Error::ModelTruncated { .. })
+        ));
         let mut b = good.clone();
         b.push(0);
         assert_eq!(
@@ -790,6 +846,83 @@ mod tests {
             }
         );
         assert!(msg.contains("damaged"), "{msg}");
+    }
+
+    /// `bytes` signed with the key pair of `seed`, as `speechface sign` does it.
+    #[cfg(feature = "signatures")]
+    fn signed(bytes: &[u8], seed: u8) -> (std::vec::Vec<u8>, [u8; PUBLIC_KEY_LEN]) {
+        let kp = ed25519_compact::KeyPair::from_seed(ed25519_compact::Seed::new([seed; 32]));
+        let mut b = bytes.to_vec();
+        b[6] |= FLAG_SIGNED as u8;
+        let sig = kp.sk.sign(&b, None);
+        b.extend_from_slice(sig.as_ref());
+        (b, *kp.pk)
+    }
+
+    #[cfg(feature = "signatures")]
+    #[test]
+    fn signed_models_load_only_with_their_key_and_unchanged() {
+        let t = TestModel::new(Arch::Multimodal, true, 6);
+        let plain = t.bytes();
+        let (good, key) = signed(&plain, 1);
+        let (_, other_key) = signed(&plain, 2);
+        let m = Model::from_bytes_signed(&good, &key).expect("its own key");
+        assert_eq!(m.blob(), &t.blob());
+        // Without a required signature the file loads as any other.
+        assert!(Model::from_bytes(&good).is_ok());
+        assert_eq!(
+            split(&good).unwrap().1.map(<[u8]>::len),
+            Some(SIGNATURE_LEN)
+        );
+        assert_eq!(
+            Model::from_bytes_signed(&plain, &key),
+            Err(Error::ModelUnsigned)
+        );
+        assert_eq!(
+            Model::from_bytes_signed(&good, &other_key),
+            Err(Error::ModelSignature)
+        );
+        // Tampered with and re-checksummed: the checksum passes, the signature does not.
+        let mut evil = good.clone();
+        let n = evil.len() - SIGNATURE_LEN;
+        let at = n - 7;
+        evil[at] ^= 0x01;
+        let crc = crc32(&evil[HEADER_LEN..n]);
+        evil[12..16].copy_from_slice(&crc.to_le_bytes());
+        assert!(
+            Model::from_bytes(&evil).is_ok(),
+            "a valid model, but not the signed one"
+        );
+        assert_eq!(
+            Model::from_bytes_signed(&evil, &key),
+            Err(Error::ModelSignature)
+        );
+        // A changed signature, a flag cleared to pass the file off as unsigned, a cut.
+        let mut b = good.clone();
+        let last = b.len() - 1;
+        b[last] ^= 0x40;
+        assert_eq!(
+            Model::from_bytes_signed(&b, &key),
+            Err(Error::ModelSignature)
+        );
+        let mut b = good.clone();
+        b[6] = 0;
+        assert!(matches!(
+            Model::from_bytes_signed(&b, &key),
+            Err(Error::ModelInconsistent { .. })
+        ));
+        assert!(matches!(
+            Model::from_bytes_signed(&good[..good.len() - 1], &key),
+            Err(Error::ModelTruncated { .. })
+        ));
+        // Random damage anywhere never passes the signature, and never panics.
+        let mut rng = Lcg(5);
+        for _ in 0..300 {
+            let mut b = good.clone();
+            let i = rng.next() as usize % b.len();
+            b[i] ^= 1 << (rng.next() % 8);
+            assert!(Model::from_bytes_signed(&b, &key).is_err(), "byte {i}");
+        }
     }
 
     #[test]
