@@ -147,6 +147,9 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
 pub struct Computed {
     /// The frames (empty when streamed without keeping them: see [`Options::keep_frames`]).
     pub frames: Vec<AnimatedFrame>,
+    /// Streamed for the video or landmark visemes: each frame's landmarks, since `frames` is
+    /// empty (and this is empty whenever `frames` is kept).
+    pub landmarks: Vec<[[f32; 2]; LANDMARK_COUNT]>,
     /// Each frame's centre time, s.
     pub times: Vec<f64>,
     /// Each frame's inner-lip gap in the model's frame, px.
@@ -292,9 +295,12 @@ fn compute_with(
     // Reserved once, so a long recording's vectors never hold twice what they need.
     let geometry = model.geometry();
     let expected = (samples.div_ceil((geometry.hop * geometry.ratio) as u64) + 1) as usize;
-    let keep = opts.keep_frames || !opts.no_video || opts.visemes == Some(Source::Landmarks);
+    // Streamed, the video and landmark visemes need only each frame's landmarks.
+    let keep = opts.keep_frames;
+    let keep_landmarks = !keep && (!opts.no_video || opts.visemes == Some(Source::Landmarks));
     let k = model.dims().components;
     let mut frames = Vec::with_capacity(if keep { expected } else { 0 });
+    let mut landmarks = Vec::with_capacity(if keep_landmarks { expected } else { 0 });
     let (mut times, mut gap) = (Vec::with_capacity(expected), Vec::with_capacity(expected));
     let mut pca = Vec::with_capacity(expected * k);
     let mut shown = Vec::with_capacity(expected);
@@ -323,6 +329,9 @@ fn compute_with(
             gap.push(inner_gap(&f.landmarks) / scale);
             pca.extend_from_slice(&f.pca);
             shown.push(phone);
+            if keep_landmarks {
+                landmarks.push(f.landmarks);
+            }
             if keep {
                 frames.push(f);
             }
@@ -351,13 +360,17 @@ fn compute_with(
                 .into(),
         }),
         (Source::Landmarks, _) => Ok(visemes::from_landmarks(
-            &to_model_frame(&frames, viewport),
+            &to_model_frame(
+                frames.iter().map(|f| &f.landmarks).chain(&landmarks),
+                viewport,
+            ),
             fps,
         )),
     });
     let visemes = weights.transpose()?;
     Ok(Computed {
         frames,
+        landmarks,
         times,
         gap,
         pca,
@@ -421,6 +434,7 @@ pub fn run(
     };
     let Computed {
         frames,
+        landmarks,
         times,
         gap,
         pca,
@@ -474,16 +488,22 @@ pub fn run(
     )?;
 
     let canvas = Canvas::new(opts.frame, opts.video_width);
+    let n = times.len();
+    // One of the two holds every frame's landmarks (a video needs them).
+    let none = [[0f32; 2]; LANDMARK_COUNT];
+    let landmarks_of = |i: usize| match frames.get(i) {
+        Some(f) => &f.landmarks,
+        None => landmarks.get(i).unwrap_or(&none),
+    };
     let draw = |i: usize, rgb: &mut [u8]| {
-        let f = &frames[i];
-        let mut caption = format!("{:6.2} s   {}", f.time, shown[i].name());
+        let mut caption = format!("{:6.2} s   {}", times[i], shown[i].name());
         if let Some(w) = &weights {
             caption.push_str("   viseme ");
             caption.push_str(visemes::NAMES[visemes::strongest(&w[i])]);
         }
         canvas.draw(
             &Picture {
-                landmarks: &f.landmarks,
+                landmarks: landmarks_of(i),
                 caption,
             },
             rgb,
@@ -492,11 +512,10 @@ pub fn run(
     let (mut gif, mut mp4, mut mp4_note) = (None, None, None);
     if !opts.no_video {
         let p = out.join("animation.gif");
-        let n = render::gif_frames(frames.len(), fps);
-        let bar = crate::progress::bar(n as u64, "gif", opts.progress);
+        let bar = crate::progress::bar(render::gif_frames(n, fps) as u64, "gif", opts.progress);
         let video = render::Video {
             canvas: &canvas,
-            frames: frames.len(),
+            frames: n,
             fps,
         };
         render::write_gif(&p, video, draw, || bar.inc(1))?;
@@ -505,7 +524,7 @@ pub fn run(
         match render::find_ffmpeg(opts.ffmpeg.as_deref()) {
             Some(ff) => {
                 let p = out.join("animation.mp4");
-                let bar = crate::progress::bar(frames.len() as u64, "mp4", opts.progress);
+                let bar = crate::progress::bar(n as u64, "mp4", opts.progress);
                 render::write_mp4(&ff, &p, input, video, draw, || bar.inc(1))?;
                 bar.finish_and_clear();
                 mp4 = Some(p);
@@ -574,13 +593,15 @@ pub fn inner_gap(landmarks: &[[f32; 2]; LANDMARK_COUNT]) -> f64 {
 }
 
 /// Landmarks back in the model's 150 px frame.
-fn to_model_frame(frames: &[AnimatedFrame], v: Viewport) -> Vec<crate::landmarks::Shape> {
+fn to_model_frame<'a>(
+    frames: impl Iterator<Item = &'a [[f32; 2]; LANDMARK_COUNT]>,
+    v: Viewport,
+) -> Vec<crate::landmarks::Shape> {
     let s = f64::from(v.scale).max(1e-9);
     frames
-        .iter()
         .map(|f| {
             std::array::from_fn(|i| {
-                let [x, y] = f.landmarks[i];
+                let [x, y] = f[i];
                 [
                     (f64::from(x) - f64::from(v.x)) / s,
                     (f64::from(y) - f64::from(v.y)) / s,

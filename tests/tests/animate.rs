@@ -569,38 +569,53 @@ fn streamed_runs_write_the_same_files_and_keep_no_frames() {
     // What the CLI does (`keep_frames: false`): the WAV is read a chunk at a time and the CSV
     // and JSON are written as frames come; the files are byte for byte those of a kept run.
     let wav = data("arctic_a0009.wav");
-    let base = Options {
-        no_video: true,
-        phones: Some(data("arctic_a0009_phone.lab")),
-        visemes: Some(Source::Phones),
-        ..Options::default()
-    };
     let dir = tempdir("animate-streamed");
-    let (kept_dir, streamed_dir) = (dir.join("kept"), dir.join("streamed"));
-    let kept = run("tiny-multimodal.sfm", &wav, &base, &kept_dir).unwrap();
-    let streamed_opts = Options {
-        keep_frames: false,
-        ..base.clone()
-    };
-    let streamed = run("tiny-multimodal.sfm", &wav, &streamed_opts, &streamed_dir).unwrap();
-    assert!(streamed.frames.is_empty());
-    assert_eq!(streamed.frame_count, kept.frames.len());
-    assert_eq!(kept.frame_count, kept.frames.len());
-    for file in ["landmarks.csv", "landmarks.json", "visemes.csv"] {
-        let a = std::fs::read(kept_dir.join(file)).unwrap();
-        let b = std::fs::read(streamed_dir.join(file)).unwrap();
-        assert!(a == b, "{file} differs");
+    // Without video (only the plot's track is kept), and with the GIF and landmark visemes
+    // (each frame's landmarks are kept).
+    let cases = [
+        (true, Source::Phones, "visemes.csv"),
+        (false, Source::Landmarks, "animation.gif"),
+    ];
+    let mut kept_frames = 0;
+    for (i, (no_video, visemes, extra)) in cases.into_iter().enumerate() {
+        let base = Options {
+            no_video,
+            phones: Some(data("arctic_a0009_phone.lab")),
+            visemes: Some(visemes),
+            ..Options::default()
+        };
+        let (kept_dir, streamed_dir) = (dir.join(format!("kept{i}")), dir.join(format!("s{i}")));
+        let kept = run("tiny-multimodal.sfm", &wav, &base, &kept_dir).unwrap();
+        let streamed_opts = Options {
+            keep_frames: false,
+            ..base.clone()
+        };
+        let streamed = run("tiny-multimodal.sfm", &wav, &streamed_opts, &streamed_dir).unwrap();
+        assert!(streamed.frames.is_empty());
+        assert_eq!(streamed.frame_count, kept.frames.len());
+        assert_eq!(kept.frame_count, kept.frames.len());
+        for file in ["landmarks.csv", "landmarks.json", "visemes.csv", extra] {
+            let a = std::fs::read(kept_dir.join(file)).unwrap();
+            let b = std::fs::read(streamed_dir.join(file)).unwrap();
+            assert!(a == b, "{file} differs (case {i})");
+        }
+        kept_frames = kept.frames.len();
     }
+    let streamed_dir = dir.join("s0");
     // The JSON is still one document with every frame.
     let doc: serde_json::Value =
         serde_json::from_slice(&std::fs::read(streamed_dir.join("landmarks.json")).unwrap())
             .unwrap();
-    assert_eq!(doc["frames"].as_array().unwrap().len(), kept.frames.len());
+    assert_eq!(doc["frames"].as_array().unwrap().len(), kept_frames);
     assert_eq!(doc["format"], "speechface-animation");
     // A refused input leaves no files behind.
     let empty = dir.join("empty.wav");
     speechface_host::wav::write_i16(&empty, 16_000, &[]).unwrap();
     let nothing = dir.join("nothing");
+    let streamed_opts = Options {
+        keep_frames: false,
+        ..Options::default()
+    };
     assert!(run("tiny-audio.sfm", &empty, &streamed_opts, &nothing).is_err());
     assert!(!nothing.join("landmarks.csv").exists());
 }
