@@ -147,9 +147,6 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
 pub struct Computed {
     /// The frames (empty when streamed without keeping them: see [`Options::keep_frames`]).
     pub frames: Vec<AnimatedFrame>,
-    /// Streamed for the video or landmark visemes: each frame's landmarks, since `frames` is
-    /// empty (and this is empty whenever `frames` is kept).
-    pub landmarks: Vec<[[f32; 2]; LANDMARK_COUNT]>,
     /// Each frame's centre time, s.
     pub times: Vec<f64>,
     /// Each frame's inner-lip gap in the model's frame, px.
@@ -192,7 +189,7 @@ pub fn compute(
     input: &Path,
     opts: &Options,
 ) -> Result<Computed, Error> {
-    compute_with(model_bytes, model_path, input, opts, |_, _, _| Ok(()))
+    compute_with(model_bytes, model_path, input, opts, |_, _, _, _| Ok(()))
 }
 
 /// What the JSON says before its frames.
@@ -211,7 +208,7 @@ fn compute_with(
     model_path: &Path,
     input: &Path,
     opts: &Options,
-    mut sink: impl FnMut(&Head, &AnimatedFrame, Phone) -> Result<(), Error>,
+    mut sink: impl FnMut(&Head, &AnimatedFrame, Phone, Option<&visemes::Weights>) -> Result<(), Error>,
 ) -> Result<Computed, Error> {
     let stored = runtime::open(model_path, model_bytes)?;
     let f32_bytes;
@@ -281,6 +278,14 @@ fn compute_with(
         path: model_path.to_owned(),
         source,
     })?;
+    if opts.visemes == Some(Source::Phones) && segments.is_none() {
+        return Err(Error::Output {
+            path: input.to_owned(),
+            message: "visemes from phones need `--phones ALIGN`; use `--visemes landmarks` \
+                      without labels"
+                .into(),
+        });
+    }
     let events = segments.as_deref().map(runtime::events).unwrap_or_default();
     let viewport = Viewport::fit(model.frame_px(), opts.frame.0, opts.frame.1);
     let chunk = opts.chunk.unwrap_or((sample_rate / 100) as usize).max(1);
@@ -295,12 +300,13 @@ fn compute_with(
     // Reserved once, so a long recording's vectors never hold twice what they need.
     let geometry = model.geometry();
     let expected = (samples.div_ceil((geometry.hop * geometry.ratio) as u64) + 1) as usize;
-    // Streamed, the video and landmark visemes need only each frame's landmarks.
+    // Landmark visemes need the whole clip: each frame's two lip measures are kept for them.
     let keep = opts.keep_frames;
-    let keep_landmarks = !keep && (!opts.no_video || opts.visemes == Some(Source::Landmarks));
+    let landmark_visemes = opts.visemes == Some(Source::Landmarks);
+    let mut raw = Vec::with_capacity(if landmark_visemes { expected } else { 0 });
+    let mut phone_weights = Vec::new();
     let k = model.dims().components;
     let mut frames = Vec::with_capacity(if keep { expected } else { 0 });
-    let mut landmarks = Vec::with_capacity(if keep_landmarks { expected } else { 0 });
     let (mut times, mut gap) = (Vec::with_capacity(expected), Vec::with_capacity(expected));
     let mut pca = Vec::with_capacity(expected * k);
     let mut shown = Vec::with_capacity(expected);
@@ -322,15 +328,20 @@ fn compute_with(
                 (Some(s), false) => labels::phone_at(s, f.time),
                 _ => f.phone,
             };
+            let w = match (opts.visemes, &segments) {
+                (Some(Source::Phones), Some(s)) => visemes::from_phones(s, &[f.time]).pop(),
+                _ => None,
+            };
             if failed.is_none() {
-                failed = sink(&head, &f, phone).err();
+                failed = sink(&head, &f, phone, w.as_ref()).err();
             }
+            phone_weights.extend(w);
             times.push(f.time);
             gap.push(inner_gap(&f.landmarks) / scale);
             pca.extend_from_slice(&f.pca);
             shown.push(phone);
-            if keep_landmarks {
-                landmarks.push(f.landmarks);
+            if landmark_visemes {
+                raw.push(visemes::measures(&to_model_frame(&f.landmarks, viewport)));
             }
             if keep {
                 frames.push(f);
@@ -351,26 +362,12 @@ fn compute_with(
         ));
     }
 
-    let weights = opts.visemes.map(|source| match (source, &segments) {
-        (Source::Phones, Some(s)) => Ok(visemes::from_phones(s, &times)),
-        (Source::Phones, None) => Err(Error::Output {
-            path: input.to_owned(),
-            message: "visemes from phones need `--phones ALIGN`; use `--visemes landmarks` \
-                      without labels"
-                .into(),
-        }),
-        (Source::Landmarks, _) => Ok(visemes::from_landmarks(
-            &to_model_frame(
-                frames.iter().map(|f| &f.landmarks).chain(&landmarks),
-                viewport,
-            ),
-            fps,
-        )),
+    let visemes = opts.visemes.map(|source| match source {
+        Source::Phones => phone_weights,
+        Source::Landmarks => visemes::from_measures(&raw, fps),
     });
-    let visemes = weights.transpose()?;
     Ok(Computed {
         frames,
-        landmarks,
         times,
         gap,
         pca,
@@ -404,7 +401,25 @@ pub fn run(
     // leaves nothing behind).
     let mut files: Option<(Csv, std::io::BufWriter<std::fs::File>)> = None;
     let mut written = 0usize;
-    let mut write_frame = |head: &Head, f: &AnimatedFrame, phone: Phone| -> Result<(), Error> {
+    // Streamed, the GIF and MP4 are drawn as frames come too (unless landmark visemes, known
+    // only at the end, are in their captions).
+    let stream_video =
+        !opts.keep_frames && !opts.no_video && opts.visemes != Some(Source::Landmarks);
+    let canvas = Canvas::new(opts.frame, opts.video_width);
+    let gif_path = out.join("animation.gif");
+    let mp4_path = out.join("animation.mp4");
+    let ffmpeg = render::find_ffmpeg(opts.ffmpeg.as_deref());
+    let mut video: Option<(render::GifStream, Option<render::Mp4Stream>)> = None;
+    // Streamed with landmark visemes, the pictures need captions known only at the end: each
+    // frame's landmarks wait in a file of `f32`s, read back once for the GIF and the MP4.
+    let replay_path = out.join(".landmarks.f32");
+    let replay_to_file = !opts.keep_frames && !opts.no_video && !stream_video;
+    let mut replay_file: Option<std::io::BufWriter<std::fs::File>> = None;
+    let mut write_frame = |head: &Head,
+                           f: &AnimatedFrame,
+                           phone: Phone,
+                           w: Option<&visemes::Weights>|
+     -> Result<(), Error> {
         if files.is_none() {
             std::fs::create_dir_all(out).map_err(io(out))?;
             let c = Csv::create(&csv)?;
@@ -412,6 +427,41 @@ pub fn run(
             let mut j = std::io::BufWriter::new(file);
             write_json_head(&mut j, head, model_path, input, opts, &json)?;
             files = Some((c, j));
+            if stream_video {
+                let gif = render::GifStream::create(&gif_path, &canvas, head.fps)?;
+                let mp4 = match &ffmpeg {
+                    Some(ff) => Some(render::Mp4Stream::spawn(
+                        ff, &mp4_path, input, &canvas, head.fps,
+                    )?),
+                    None => None,
+                };
+                video = Some((gif, mp4));
+            }
+        }
+        if replay_to_file {
+            if replay_file.is_none() {
+                let f = std::fs::File::create(&replay_path).map_err(io(&replay_path))?;
+                replay_file = Some(std::io::BufWriter::new(f));
+            }
+            if let Some(w) = &mut replay_file {
+                let bytes: Vec<u8> = f
+                    .landmarks
+                    .iter()
+                    .flatten()
+                    .flat_map(|v| v.to_le_bytes())
+                    .collect();
+                std::io::Write::write_all(w, &bytes).map_err(io(&replay_path))?;
+            }
+        }
+        if let Some((gif, mp4)) = &mut video {
+            let picture = Picture {
+                landmarks: &f.landmarks,
+                caption: caption(f.time, phone, w),
+            };
+            gif.push(written, |rgb| canvas.draw(&picture, rgb))?;
+            if let Some(mp4) = mp4 {
+                mp4.push(|rgb| canvas.draw(&picture, rgb))?;
+            }
         }
         if let Some((c, j)) = &mut files {
             c.row(f)?;
@@ -434,7 +484,6 @@ pub fn run(
     };
     let Computed {
         frames,
-        landmarks,
         times,
         gap,
         pca,
@@ -487,56 +536,81 @@ pub fn run(
         },
     )?;
 
-    let canvas = Canvas::new(opts.frame, opts.video_width);
     let n = times.len();
-    // One of the two holds every frame's landmarks (a video needs them).
-    let none = [[0f32; 2]; LANDMARK_COUNT];
-    let landmarks_of = |i: usize| match frames.get(i) {
-        Some(f) => &f.landmarks,
-        None => landmarks.get(i).unwrap_or(&none),
-    };
-    let draw = |i: usize, rgb: &mut [u8]| {
-        let mut caption = format!("{:6.2} s   {}", times[i], shown[i].name());
-        if let Some(w) = &weights {
-            caption.push_str("   viseme ");
-            caption.push_str(visemes::NAMES[visemes::strongest(&w[i])]);
-        }
-        canvas.draw(
-            &Picture {
-                landmarks: landmarks_of(i),
-                caption,
-            },
-            rgb,
-        )
-    };
     let (mut gif, mut mp4, mut mp4_note) = (None, None, None);
-    if !opts.no_video {
-        let p = out.join("animation.gif");
-        let bar = crate::progress::bar(render::gif_frames(n, fps) as u64, "gif", opts.progress);
-        let video = render::Video {
-            canvas: &canvas,
-            frames: n,
-            fps,
-        };
-        render::write_gif(&p, video, draw, || bar.inc(1))?;
-        bar.finish_and_clear();
-        gif = Some(p);
-        match render::find_ffmpeg(opts.ffmpeg.as_deref()) {
-            Some(ff) => {
-                let p = out.join("animation.mp4");
-                let bar = crate::progress::bar(n as u64, "mp4", opts.progress);
-                render::write_mp4(&ff, &p, input, video, draw, || bar.inc(1))?;
-                bar.finish_and_clear();
-                mp4 = Some(p);
+    let no_ffmpeg = || {
+        "no MP4: ffmpeg is not on PATH (install it, e.g. `apt-get install ffmpeg`, or pass \
+         --ffmpeg PATH)"
+            .to_owned()
+    };
+    let mut finish = |g: render::GifStream, m: Option<render::Mp4Stream>| -> Result<(), Error> {
+        g.finish(n)?;
+        gif = Some(gif_path.clone());
+        match m {
+            Some(m) => {
+                m.finish()?;
+                mp4 = Some(mp4_path.clone());
             }
-            None => {
-                mp4_note = Some(
-                    "no MP4: ffmpeg is not on PATH (install it, e.g. `apt-get install ffmpeg`, \
-                     or pass --ffmpeg PATH)"
-                        .into(),
-                )
-            }
+            None => mp4_note = Some(no_ffmpeg()),
         }
+        Ok(())
+    };
+    if let Some((g, m)) = video {
+        // Drawn as the frames came.
+        finish(g, m)?;
+    } else if !opts.no_video {
+        // Drawn now, from the kept frames or the landmarks' file, in one pass for both.
+        let mut replay = match replay_file {
+            Some(w) => {
+                drop(
+                    w.into_inner()
+                        .map_err(|e| io(&replay_path)(e.into_error()))?,
+                );
+                let f = std::fs::File::open(&replay_path).map_err(io(&replay_path))?;
+                Some(std::io::BufReader::new(f))
+            }
+            None => None,
+        };
+        let bar = crate::progress::bar(n as u64, "video", opts.progress);
+        let mut g = render::GifStream::create(&gif_path, &canvas, fps)?;
+        let mut m = match &ffmpeg {
+            Some(ff) => Some(render::Mp4Stream::spawn(
+                ff, &mp4_path, input, &canvas, fps,
+            )?),
+            None => None,
+        };
+        let mut buf = [0u8; 8 * LANDMARK_COUNT];
+        for i in 0..n {
+            let lm: [[f32; 2]; LANDMARK_COUNT] = match (&mut replay, frames.get(i)) {
+                (Some(r), _) => {
+                    std::io::Read::read_exact(r, &mut buf).map_err(io(&replay_path))?;
+                    let v = |k: usize| {
+                        f32::from_le_bytes([
+                            buf[4 * k],
+                            buf[4 * k + 1],
+                            buf[4 * k + 2],
+                            buf[4 * k + 3],
+                        ])
+                    };
+                    std::array::from_fn(|p| [v(2 * p), v(2 * p + 1)])
+                }
+                (None, Some(f)) => f.landmarks,
+                (None, None) => [[0.0; 2]; LANDMARK_COUNT],
+            };
+            let picture = Picture {
+                landmarks: &lm,
+                caption: caption(times[i], shown[i], weights.as_ref().and_then(|w| w.get(i))),
+            };
+            g.push(i, |rgb| canvas.draw(&picture, rgb))?;
+            if let Some(m) = &mut m {
+                m.push(|rgb| canvas.draw(&picture, rgb))?;
+            }
+            bar.inc(1);
+        }
+        bar.finish_and_clear();
+        drop(replay);
+        let _ = std::fs::remove_file(&replay_path);
+        finish(g, m)?;
     }
     Ok(Outputs {
         fps,
@@ -587,28 +661,31 @@ fn write_json_head(
     write!(w, "{open},\"frames\":[").map_err(io(json))
 }
 
+/// A picture's caption: time, phone and, when asked for, the strongest viseme.
+fn caption(time: f64, phone: Phone, weights: Option<&visemes::Weights>) -> String {
+    let mut caption = format!("{time:6.2} s   {}", phone.name());
+    if let Some(w) = weights {
+        caption.push_str("   viseme ");
+        caption.push_str(visemes::NAMES[visemes::strongest(w)]);
+    }
+    caption
+}
+
 /// The inner-lip gap of a frame (px of its frame).
 pub fn inner_gap(landmarks: &[[f32; 2]; LANDMARK_COUNT]) -> f64 {
     f64::from(landmarks[INNER_LIP_BOTTOM][1] - landmarks[INNER_LIP_TOP][1])
 }
 
 /// Landmarks back in the model's 150 px frame.
-fn to_model_frame<'a>(
-    frames: impl Iterator<Item = &'a [[f32; 2]; LANDMARK_COUNT]>,
-    v: Viewport,
-) -> Vec<crate::landmarks::Shape> {
+fn to_model_frame(f: &[[f32; 2]; LANDMARK_COUNT], v: Viewport) -> crate::landmarks::Shape {
     let s = f64::from(v.scale).max(1e-9);
-    frames
-        .map(|f| {
-            std::array::from_fn(|i| {
-                let [x, y] = f[i];
-                [
-                    (f64::from(x) - f64::from(v.x)) / s,
-                    (f64::from(y) - f64::from(v.y)) / s,
-                ]
-            })
-        })
-        .collect()
+    std::array::from_fn(|i| {
+        let [x, y] = f[i];
+        [
+            (f64::from(x) - f64::from(v.x)) / s,
+            (f64::from(y) - f64::from(v.y)) / s,
+        ]
+    })
 }
 
 /// Runs of equal phones as segments (for the plot, when no labels were read).

@@ -130,17 +130,6 @@ pub fn gif_frames(frames: usize, fps: f64) -> usize {
     frames.div_ceil(gif_step(fps))
 }
 
-/// What to encode: `frames` pictures of `canvas` at `fps`.
-#[derive(Debug, Clone, Copy)]
-pub struct Video<'a> {
-    /// Picture geometry.
-    pub canvas: &'a Canvas,
-    /// Video frames.
-    pub frames: usize,
-    /// Frame rate.
-    pub fps: f64,
-}
-
 /// An [`Error::Output`] about `path`.
 fn output_error(path: &Path) -> impl Fn(String) -> Error + '_ {
     move |message| Error::Output {
@@ -149,52 +138,95 @@ fn output_error(path: &Path) -> impl Fn(String) -> Error + '_ {
     }
 }
 
-/// Writes an animated GIF: `draw(i, rgb)` draws video frame `i`; `tick()` after each.
-pub fn write_gif(
-    path: &Path,
-    video: Video<'_>,
-    mut draw: impl FnMut(usize, &mut [u8]) -> Result<(), String>,
-    mut tick: impl FnMut(),
-) -> Result<(), Error> {
-    let Video {
-        canvas,
-        frames,
-        fps,
-    } = video;
-    let fail = output_error(path);
-    let file = std::fs::File::create(path).map_err(|source| Error::Io {
-        path: path.to_owned(),
-        source,
-    })?;
-    let (w, h) = (
-        u16::try_from(canvas.width).map_err(|_| fail("picture too wide for a GIF".into()))?,
-        u16::try_from(canvas.height).map_err(|_| fail("picture too tall for a GIF".into()))?,
-    );
-    let mut enc = gif::Encoder::new(std::io::BufWriter::new(file), w, h, &cube_palette())
+/// An animated GIF written a video frame at a time, as frames come (every
+/// [`gif_step`]-th is drawn): memory does not grow with the animation.
+pub struct GifStream {
+    enc: gif::Encoder<std::io::BufWriter<std::fs::File>>,
+    path: std::path::PathBuf,
+    size: (u16, u16),
+    fps: f64,
+    step: usize,
+    rgb: Vec<u8>,
+    indices: Vec<u8>,
+    /// The drawn frame waiting for its delay (known once the next one or the end comes).
+    pending: Option<usize>,
+}
+
+impl GifStream {
+    /// Creates `path` for pictures of `canvas` at `fps`.
+    pub fn create(path: &Path, canvas: &Canvas, fps: f64) -> Result<GifStream, Error> {
+        let fail = output_error(path);
+        let file = std::fs::File::create(path).map_err(|source| Error::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        let size = (
+            u16::try_from(canvas.width).map_err(|_| fail("picture too wide for a GIF".into()))?,
+            u16::try_from(canvas.height).map_err(|_| fail("picture too tall for a GIF".into()))?,
+        );
+        let mut enc = gif::Encoder::new(
+            std::io::BufWriter::new(file),
+            size.0,
+            size.1,
+            &cube_palette(),
+        )
         .map_err(|e| fail(e.to_string()))?;
-    enc.set_repeat(gif::Repeat::Infinite)
-        .map_err(|e| fail(e.to_string()))?;
-    let step = gif_step(fps);
-    let mut rgb = vec![0u8; canvas.rgb_len()];
-    let mut indices = vec![0u8; canvas.width as usize * canvas.height as usize];
-    let cs = |i: usize| (i as f64 * 100.0 / fps).round() as u64;
-    for i in (0..frames).step_by(step) {
-        draw(i, &mut rgb).map_err(&fail)?;
-        for (ix, px) in indices.iter_mut().zip(rgb.chunks_exact(3)) {
+        enc.set_repeat(gif::Repeat::Infinite)
+            .map_err(|e| fail(e.to_string()))?;
+        Ok(GifStream {
+            enc,
+            path: path.to_owned(),
+            size,
+            fps,
+            step: gif_step(fps),
+            rgb: vec![0u8; canvas.rgb_len()],
+            indices: vec![0u8; canvas.width as usize * canvas.height as usize],
+            pending: None,
+        })
+    }
+
+    /// Video frame `i` (in order): drawn by `draw` if the GIF keeps it; returns whether it did.
+    pub fn push(
+        &mut self,
+        i: usize,
+        draw: impl FnOnce(&mut [u8]) -> Result<(), String>,
+    ) -> Result<bool, Error> {
+        if i % self.step != 0 {
+            return Ok(false);
+        }
+        self.flush(i)?;
+        draw(&mut self.rgb).map_err(output_error(&self.path))?;
+        for (ix, px) in self.indices.iter_mut().zip(self.rgb.chunks_exact(3)) {
             *ix = cube_index(px[0], px[1], px[2]);
         }
-        let next = (i + step).min(frames);
+        self.pending = Some(i);
+        Ok(true)
+    }
+
+    /// Writes the waiting frame, shown until video frame `next`.
+    fn flush(&mut self, next: usize) -> Result<(), Error> {
+        let Some(i) = self.pending.take() else {
+            return Ok(());
+        };
+        // Delays from the frame clock, in whole centiseconds, so the GIF keeps time.
+        let cs = |i: usize| (i as f64 * 100.0 / self.fps).round() as u64;
         let frame = gif::Frame {
-            width: w,
-            height: h,
+            width: self.size.0,
+            height: self.size.1,
             delay: (cs(next) - cs(i)).clamp(1, u64::from(u16::MAX)) as u16,
-            buffer: std::borrow::Cow::Borrowed(&indices),
+            buffer: std::borrow::Cow::Borrowed(&self.indices),
             ..gif::Frame::default()
         };
-        enc.write_frame(&frame).map_err(|e| fail(e.to_string()))?;
-        tick();
+        self.enc
+            .write_frame(&frame)
+            .map_err(|e| output_error(&self.path)(e.to_string()))
     }
-    Ok(())
+
+    /// Ends the GIF after `frames` video frames.
+    pub fn finish(mut self, frames: usize) -> Result<(), Error> {
+        let next = self.pending.map_or(frames, |i| (i + self.step).min(frames));
+        self.flush(next)
+    }
 }
 
 /// The `ffmpeg` to use: `explicit`, or the first `ffmpeg` on `PATH`.
@@ -208,70 +240,95 @@ pub fn find_ffmpeg(explicit: Option<&Path>) -> Option<PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// Writes an MP4 with the audio through `ffmpeg`: raw RGB pictures on its standard input.
-pub fn write_mp4(
-    ffmpeg: &Path,
-    path: &Path,
-    audio: &Path,
-    video: Video<'_>,
-    mut draw: impl FnMut(usize, &mut [u8]) -> Result<(), String>,
-    mut tick: impl FnMut(),
-) -> Result<(), Error> {
-    let Video {
-        canvas,
-        frames,
-        fps,
-    } = video;
-    let fail = output_error(path);
-    let mut child = Command::new(ffmpeg)
-        .args(["-hide_banner", "-loglevel", "error", "-y"])
-        .args(["-f", "rawvideo", "-pix_fmt", "rgb24"])
-        .arg("-video_size")
-        .arg(format!("{}x{}", canvas.width, canvas.height))
-        .arg("-framerate")
-        .arg(format!("{fps}"))
-        .args(["-i", "-", "-i"])
-        .arg(audio)
-        .args([
-            "-map",
-            "0:v",
-            "-map",
-            "1:a",
-            "-pix_fmt",
-            "yuv420p",
-            "-shortest",
-        ])
-        .arg(path)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .map_err(|e| fail(format!("cannot run {}: {e}", ffmpeg.display())))?;
-    let mut rgb = vec![0u8; canvas.rgb_len()];
-    let mut written = Ok(());
-    if let Some(mut stdin) = child.stdin.take() {
-        for i in 0..frames {
-            draw(i, &mut rgb).map_err(&fail)?;
-            if let Err(e) = stdin.write_all(&rgb) {
-                written = Err(e);
-                break;
-            }
-            tick();
+/// An MP4 written a video frame at a time through `ffmpeg`, as frames come.
+pub struct Mp4Stream {
+    child: std::process::Child,
+    stdin: Option<std::process::ChildStdin>,
+    ffmpeg: std::path::PathBuf,
+    path: std::path::PathBuf,
+    rgb: Vec<u8>,
+    written: std::io::Result<()>,
+}
+
+impl Mp4Stream {
+    /// Starts `ffmpeg` writing `path` from pictures of `canvas` at `fps` and the audio file.
+    pub fn spawn(
+        ffmpeg: &Path,
+        path: &Path,
+        audio: &Path,
+        canvas: &Canvas,
+        fps: f64,
+    ) -> Result<Mp4Stream, Error> {
+        let fail = output_error(path);
+        let mut child = Command::new(ffmpeg)
+            .args(["-hide_banner", "-loglevel", "error", "-y"])
+            .args(["-f", "rawvideo", "-pix_fmt", "rgb24"])
+            .arg("-video_size")
+            .arg(format!("{}x{}", canvas.width, canvas.height))
+            .arg("-framerate")
+            .arg(format!("{fps}"))
+            .args(["-i", "-", "-i"])
+            .arg(audio)
+            .args([
+                "-map",
+                "0:v",
+                "-map",
+                "1:a",
+                "-pix_fmt",
+                "yuv420p",
+                "-shortest",
+            ])
+            .arg(path)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .map_err(|e| fail(format!("cannot run {}: {e}", ffmpeg.display())))?;
+        Ok(Mp4Stream {
+            stdin: child.stdin.take(),
+            child,
+            ffmpeg: ffmpeg.to_owned(),
+            path: path.to_owned(),
+            rgb: vec![0u8; canvas.rgb_len()],
+            written: Ok(()),
+        })
+    }
+
+    /// The next video frame, drawn by `draw`. A failed write is reported by [`Mp4Stream::finish`]
+    /// with what ffmpeg said.
+    pub fn push(
+        &mut self,
+        draw: impl FnOnce(&mut [u8]) -> Result<(), String>,
+    ) -> Result<(), Error> {
+        if self.written.is_err() {
+            return Ok(());
         }
+        draw(&mut self.rgb).map_err(output_error(&self.path))?;
+        if let Some(stdin) = &mut self.stdin {
+            self.written = stdin.write_all(&self.rgb);
+        }
+        Ok(())
     }
-    let out = child
-        .wait_with_output()
-        .map_err(|e| fail(format!("{}: {e}", ffmpeg.display())))?;
-    if !out.status.success() || written.is_err() {
-        let why = String::from_utf8_lossy(&out.stderr);
-        return Err(fail(format!(
-            "{} failed ({}): {}",
-            ffmpeg.display(),
-            out.status,
-            why.trim()
-        )));
+
+    /// Closes ffmpeg's input and waits for it.
+    pub fn finish(mut self) -> Result<(), Error> {
+        drop(self.stdin.take());
+        let fail = output_error(&self.path);
+        let out = self
+            .child
+            .wait_with_output()
+            .map_err(|e| fail(format!("{}: {e}", self.ffmpeg.display())))?;
+        if !out.status.success() || self.written.is_err() {
+            let why = String::from_utf8_lossy(&out.stderr);
+            return Err(fail(format!(
+                "{} failed ({}): {}",
+                self.ffmpeg.display(),
+                out.status,
+                why.trim()
+            )));
+        }
+        Ok(())
     }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -85,7 +85,7 @@ pub trait Source {
     /// Sample rate in Hz.
     fn sample_rate(&self) -> u32;
     /// Samples in all.
-    fn len(&self) -> u64;
+    fn total_samples(&self) -> u64;
     /// The next `n` samples (fewer at the end).
     fn next(&mut self, n: usize) -> Result<Samples<'_>, Error>;
 }
@@ -110,7 +110,7 @@ impl Source for InMemory<'_> {
     fn sample_rate(&self) -> u32 {
         self.audio.sample_rate
     }
-    fn len(&self) -> u64 {
+    fn total_samples(&self) -> u64 {
         self.audio.len() as u64
     }
     fn next(&mut self, n: usize) -> Result<Samples<'_>, Error> {
@@ -144,7 +144,7 @@ impl<R: std::io::Read> Source for Streamed<R> {
     fn sample_rate(&self) -> u32 {
         self.reader.sample_rate()
     }
-    fn len(&self) -> u64 {
+    fn total_samples(&self) -> u64 {
         self.reader.declared()
     }
     fn next(&mut self, n: usize) -> Result<Samples<'_>, Error> {
@@ -204,7 +204,7 @@ pub fn animate_from(
         path: path.clone(),
         source,
     };
-    let len = source.len();
+    let len = source.total_samples();
     if len == 0 {
         // As `features` refuses it: no frame can come of no audio.
         return Err(rt(speechface::Error::EmptyInput));

@@ -137,22 +137,27 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 /// percentile, clipped to `[0, 1]`, and the corner-to-corner width minus its median over its
 /// 5–95% range.
 pub fn articulation(shapes: &[Shape]) -> Vec<(f64, f64)> {
-    let dist = |s: &Shape, a: usize, b: usize| (s[b][0] - s[a][0]).hypot(s[b][1] - s[a][1]);
-    let gaps: Vec<f64> = shapes
-        .iter()
-        .map(|s| {
-            let d = dist(s, INNER_LIP_TOP, INNER_LIP_BOTTOM);
-            if s[INNER_LIP_BOTTOM][1] >= s[INNER_LIP_TOP][1] {
-                d
-            } else {
-                -d
-            }
-        })
-        .collect();
-    let widths: Vec<f64> = shapes
-        .iter()
-        .map(|s| dist(s, MOUTH_CORNER_RIGHT, MOUTH_CORNER_LEFT))
-        .collect();
+    articulation_of(&shapes.iter().map(measures).collect::<Vec<_>>())
+}
+
+/// A frame's raw lip measures in its own units: the signed inner-lip gap (negative when the
+/// lips overlap) and the mouth width. What [`articulation`] and [`from_landmarks`] read of each
+/// frame, so a stream of frames needs to keep only these two numbers.
+pub fn measures(s: &Shape) -> (f64, f64) {
+    let dist = |a: usize, b: usize| (s[b][0] - s[a][0]).hypot(s[b][1] - s[a][1]);
+    let d = dist(INNER_LIP_TOP, INNER_LIP_BOTTOM);
+    let gap = if s[INNER_LIP_BOTTOM][1] >= s[INNER_LIP_TOP][1] {
+        d
+    } else {
+        -d
+    };
+    (gap, dist(MOUTH_CORNER_RIGHT, MOUTH_CORNER_LEFT))
+}
+
+/// [`articulation`] from each frame's [`measures`].
+pub fn articulation_of(raw: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let gaps: Vec<f64> = raw.iter().map(|m| m.0).collect();
+    let widths: Vec<f64> = raw.iter().map(|m| m.1).collect();
     let p95 = quantile(&gaps.iter().map(|g| g.max(0.0)).collect::<Vec<_>>(), 0.95);
     let open_scale = if p95 > 1e-9 { p95 } else { 1.0 };
     let median = quantile(&widths, 0.5);
@@ -174,8 +179,13 @@ pub fn articulation(shapes: &[Shape]) -> Vec<(f64, f64)> {
 /// `PP` read as `sil` in closures longer than [`REST_AFTER_S`] at `fps`, except their first and
 /// last [`BILABIAL_S`].
 pub fn from_landmarks(shapes: &[Shape], fps: f64) -> Vec<Weights> {
+    from_measures(&shapes.iter().map(measures).collect::<Vec<_>>(), fps)
+}
+
+/// [`from_landmarks`] from each frame's [`measures`].
+pub fn from_measures(raw: &[(f64, f64)], fps: f64) -> Vec<Weights> {
     let index = |name: &str| NAMES.iter().position(|n| *n == name).unwrap_or(0);
-    let mut weights: Vec<Weights> = articulation(shapes)
+    let mut weights: Vec<Weights> = articulation_of(raw)
         .into_iter()
         .map(|(open, width)| {
             let d2: Vec<f64> = LIP_TARGETS

@@ -440,8 +440,25 @@ fn the_mp4_goes_through_ffmpeg_with_the_audio() {
         .parse()
         .unwrap();
     assert_eq!(bytes, o.frames.len() * 320 * 356 * 3);
+    // Streamed (as the CLI runs), the pictures go to ffmpeg as frames come: the same bytes.
+    let streamed = run(
+        "tiny-multimodal.sfm",
+        &wav,
+        &Options {
+            keep_frames: false,
+            ..opts.clone()
+        },
+        &out.join("streamed"),
+    )
+    .unwrap();
+    assert!(streamed.frames.is_empty() && streamed.mp4.is_some());
+    let log2 = std::fs::read_to_string(out.join("ffmpeg.log")).unwrap();
+    assert!(
+        log2.lines().any(|l| l == format!("bytes {bytes}")),
+        "{log2}"
+    );
 
-    // A failing ffmpeg is reported with what it said.
+    // A failing ffmpeg is reported with what it said, streamed or not.
     let failing = out.join("failing-ffmpeg");
     std::fs::write(
         &failing,
@@ -453,10 +470,22 @@ fn the_mp4_goes_through_ffmpeg_with_the_audio() {
         "tiny-multimodal.sfm",
         &wav,
         &Options {
-            ffmpeg: Some(failing),
-            ..opts
+            ffmpeg: Some(failing.clone()),
+            ..opts.clone()
         },
         &out,
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("no encoder"), "{e}");
+    let e = run(
+        "tiny-multimodal.sfm",
+        &wav,
+        &Options {
+            ffmpeg: Some(failing),
+            keep_frames: false,
+            ..opts
+        },
+        &out.join("streamed-failing"),
     )
     .unwrap_err();
     assert!(e.to_string().contains("no encoder"), "{e}");
@@ -570,10 +599,11 @@ fn streamed_runs_write_the_same_files_and_keep_no_frames() {
     // and JSON are written as frames come; the files are byte for byte those of a kept run.
     let wav = data("arctic_a0009.wav");
     let dir = tempdir("animate-streamed");
-    // Without video (only the plot's track is kept), and with the GIF and landmark visemes
-    // (each frame's landmarks are kept).
+    // Without video (only the plot's track is kept); with the GIF drawn as frames come; and
+    // with landmark visemes, known only at the end (each frame's landmarks are kept).
     let cases = [
         (true, Source::Phones, "visemes.csv"),
+        (false, Source::Phones, "animation.gif"),
         (false, Source::Landmarks, "animation.gif"),
     ];
     let mut kept_frames = 0;
@@ -599,6 +629,10 @@ fn streamed_runs_write_the_same_files_and_keep_no_frames() {
             let b = std::fs::read(streamed_dir.join(file)).unwrap();
             assert!(a == b, "{file} differs (case {i})");
         }
+        assert!(
+            !streamed_dir.join(".landmarks.f32").exists(),
+            "the replay file is removed"
+        );
         kept_frames = kept.frames.len();
     }
     let streamed_dir = dir.join("s0");

@@ -29,7 +29,7 @@ fn gradients_reach_both_branches_of_the_multimodal_net() {
     device.seed(3);
     let net = config.init(&device).unwrap();
     let samples: Vec<_> = p.samples(Part::Train).into_iter().take(16).collect();
-    let b = batch(&p, &config, &samples, &device);
+    let b = batch(&p, &config, &samples, &device, None);
     let loss = net
         .forward(b.phones, b.audio)
         .sub(b.targets)

@@ -42,7 +42,7 @@
 //! | PCA parameters, mean of ≤ 31 predictions | < 2.2·10¹⁵ |
 //! | shape `mean + Σ bᵢ basisᵢ` (≤ 72 components) | < 10⁶ + 72 · 2.2·10¹⁵ · 10⁶ < 1.6·10²³ |
 //!
-//! A [`Viewport`](crate::Viewport) then scales by `side / frame_px`; any viewport under 10¹⁴
+//! A [`Viewport`](crate::animator::Viewport) then scales by `side / frame_px`; any viewport under 10¹⁴
 //! pixels keeps the landmarks finite. Trained models sit many orders of magnitude inside these
 //! limits (z-score deviations about 1 to 5, weights under 10, frame 150 px).
 //!
