@@ -519,6 +519,12 @@ fn the_shipped_models_match_their_cards() {
             "{name}.md does not describe {name}.sfm: regenerate it with models/regenerate.sh"
         );
         assert!(card.contains(m.name()));
+        // Shipped artefacts carry no path of the machine that made them.
+        let provenance = m.blob().provenance;
+        assert!(
+            !provenance.split_whitespace().any(|w| w.starts_with('/')),
+            "{name}.sfm's provenance holds an absolute path: {provenance}"
+        );
         assert!(card.contains("synthetic"));
         assert!(card.contains("all bounds met"));
         let req = speechface_host::runtime::requirements(&m).unwrap();
