@@ -2,7 +2,8 @@
 # The firmware example, checked: builds it, runs it in QEMU (mps2-an386), and compares its log,
 # line for line, with the log the host runtime computes for the same model and clip (written
 # afresh by the tests crate) and with the committed snapshot `expected/qemu.txt`; then checks the
-# section sizes and the painted stack's high-water mark against `budgets.txt`.
+# section sizes, the painted stack's high-water mark and the MFSC and network instruction counts
+# against `budgets.txt`.
 # Needs qemu-system-arm, defmt-print and GNU size (.ci/check installs them).
 # Usage: firmware-example/check.sh [OUT_DIR]   (OUT_DIR keeps the logs; default: a temp folder)
 set -euo pipefail
@@ -47,14 +48,22 @@ while read -r name size _; do
 done < <(size -A "$elf")
 got[stack]=$(sed -n 's/^measure: stack high-water \([0-9]*\) B.*/\1/p' "$out/qemu-full.txt")
 if [ -z "${got[stack]}" ]; then echo "FAIL no stack high-water line in the firmware log"; exit 1; fi
+# Speed, from the QEMU instruction counts (deterministic with -icount shift=0): instructions per
+# audio frame of MFSC, and per video frame of the network in milli-instructions per MAC (the
+# integer arithmetic of the shell).
+got[mfsc]=$(sed -n 's/^measure: mfsc \([0-9]*\) instructions per audio frame.*/\1/p' "$out/qemu-full.txt")
+net=$(sed -n 's/^measure: network \([0-9]*\) instructions per video frame, \([0-9]*\) MACs.*/\1 \2/p' "$out/qemu-full.txt")
+if [ -z "${got[mfsc]}" ] || [ -z "$net" ]; then echo "FAIL no MFSC or network count in the firmware log"; exit 1; fi
+read -r net_instructions net_macs <<< "$net"
+got[net_mpm]=$(( (net_instructions * 1000 + net_macs - 1) / net_macs ))
 got[flash]=$((got[vectors] + got[text] + got[rodata] + got[data]))
 got[ram]=$((got[data] + got[bss] + got[stack]))
-printf '%-7s %8s %8s\n' part bytes limit
+printf '%-8s %8s %8s\n' part value limit
 while read -r name limit; do
     case $name in ''|'#'*) continue ;; esac
     v=${got[$name]}
     if [ "$v" -le "$limit" ]; then mark=ok; else mark=FAIL; status=1; fi
-    printf '%-7s %8d %8d %s\n' "$name" "$v" "$limit" "$mark"
+    printf '%-8s %8d %8d %s\n' "$name" "$v" "$limit" "$mark"
 done < "$here/budgets.txt"
 grep '^measure: ' "$out/qemu-full.txt" | sed 's/^/  /'
 exit $status
