@@ -39,7 +39,7 @@ static MODEL: &[u8] = include_bytes!("../signed/tiny-multimodal.sfm");
 /// NAME.public). A real device holds its maker's key here.
 static PUBLIC_KEY: &str = include_str!("../signed/demo.public");
 /// The bundled clip: CMU ARCTIC a0009, 16 kHz mono 16-bit.
-static CLIP: &[u8] = include_bytes!("../../tests/data/arctic_a0009.wav");
+static CLIP: &[u8] = include_bytes!("../../host-tools/assets/arctic_a0009.wav");
 
 /// FFT length of the model's front-end (512 at 16 kHz).
 const FFT: usize = 512;

@@ -2,7 +2,7 @@
 //!
 //! # Anchored on real data
 //! The neutral face and the two main deformation directions come from the real carphone dlib
-//! tracks (`tests/data/carphone_dlib68.csv`, a man talking to camera): the tracks are aligned by
+//! tracks (`host-tools/assets/carphone_dlib68.csv`, a man talking to camera): the tracks are aligned by
 //! Procrustes, and each aligned frame's deviation from the mean is regressed on two measures of
 //! the mouth, the inner-lip gap (dlib 66 − 62) and the mouth width (dlib 54 − 48). The two
 //! regression vectors are the real *opening* and *width* directions (they move jaw, chin and
@@ -38,7 +38,7 @@ use crate::shape::{DIM, procrustes};
 use super::rng::Rng;
 
 /// The real track the model is anchored on.
-const CARPHONE: &str = include_str!("../../../tests/data/carphone_dlib68.csv");
+const CARPHONE: &str = include_str!("../../assets/carphone_dlib68.csv");
 
 /// Inner-lip pairs (upper, lower) that meet when the lips close: dlib 61/67, 62/66, 63/65.
 const INNER_PAIRS: [(usize, usize); 3] = [(29, 35), (30, 34), (31, 33)];
