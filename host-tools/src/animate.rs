@@ -415,6 +415,8 @@ pub fn run(
     let replay_path = out.join(".landmarks.f32");
     let replay_to_file = !opts.keep_frames && !opts.no_video && !stream_video;
     let mut replay_file: Option<std::io::BufWriter<std::fs::File>> = None;
+    // Removed however `run` ends, also on an error midway.
+    let _remove_replay = RemoveOnDrop(replay_to_file.then(|| replay_path.clone()));
     let mut write_frame = |head: &Head,
                            f: &AnimatedFrame,
                            phone: Phone,
@@ -609,7 +611,6 @@ pub fn run(
         }
         bar.finish_and_clear();
         drop(replay);
-        let _ = std::fs::remove_file(&replay_path);
         finish(g, m)?;
     }
     Ok(Outputs {
@@ -659,6 +660,17 @@ fn write_json_head(
     // The object without its closing brace, then the frames' array.
     let open = text.strip_suffix('}').unwrap_or(&text);
     write!(w, "{open},\"frames\":[").map_err(io(json))
+}
+
+/// Removes its file, if any, when dropped.
+struct RemoveOnDrop(Option<PathBuf>);
+
+impl Drop for RemoveOnDrop {
+    fn drop(&mut self) {
+        if let Some(p) = &self.0 {
+            let _ = std::fs::remove_file(p);
+        }
+    }
 }
 
 /// A picture's caption: time, phone and, when asked for, the strongest viseme.
