@@ -151,10 +151,8 @@ pub struct Computed {
     pub times: Vec<f64>,
     /// Each frame's inner-lip gap in the model's frame, px.
     pub gap: Vec<f64>,
-    /// Each frame's PCA parameters, `components` per frame.
+    /// Each frame's PCA parameters, one after the other (`pca.len() / times.len()` each).
     pub pca: Vec<f32>,
-    /// PCA components.
-    pub components: usize,
     /// The phone shown with each frame: the model's own for models that read phones, the
     /// labels' otherwise.
     pub shown: Vec<Phone>,
@@ -371,7 +369,6 @@ fn compute_with(
         times,
         gap,
         pca,
-        components: k,
         shown,
         segments,
         visemes,
@@ -446,13 +443,9 @@ pub fn run(
                 replay_file = Some(std::io::BufWriter::new(f));
             }
             if let Some(w) = &mut replay_file {
-                let bytes: Vec<u8> = f
-                    .landmarks
-                    .iter()
-                    .flatten()
-                    .flat_map(|v| v.to_le_bytes())
-                    .collect();
-                std::io::Write::write_all(w, &bytes).map_err(io(&replay_path))?;
+                for v in f.landmarks.iter().flatten() {
+                    std::io::Write::write_all(w, &v.to_le_bytes()).map_err(io(&replay_path))?;
+                }
             }
         }
         if let Some((gif, mp4)) = &mut video {
@@ -489,7 +482,6 @@ pub fn run(
         times,
         gap,
         pca,
-        components,
         shown,
         segments,
         visemes: weights,
@@ -522,7 +514,8 @@ pub fn run(
     };
 
     let plot = out.join("pca.png");
-    let pca: Vec<&[f32]> = pca.chunks_exact(components.max(1)).collect();
+    let components = (pca.len() / times.len().max(1)).max(1);
+    let pca: Vec<&[f32]> = pca.chunks_exact(components).collect();
     let derived;
     let shown_segments: &[PhoneSegment] = match &segments {
         Some(s) => s,
@@ -717,16 +710,7 @@ fn segments_of(times: &[f64], phones: &[Phone], fps: f64) -> Vec<PhoneSegment> {
     out
 }
 
-/// Writes `frame,time,x0,y0,…,x35,y35`.
-pub fn write_csv(path: &Path, frames: &[AnimatedFrame]) -> Result<(), Error> {
-    let mut c = Csv::create(path)?;
-    for f in frames {
-        c.row(f)?;
-    }
-    c.finish()
-}
-
-/// `landmarks.csv`, a row at a time.
+/// `landmarks.csv` (`frame,time,x0,y0,…,x35,y35`), a row at a time.
 struct Csv {
     w: std::io::BufWriter<std::fs::File>,
     path: PathBuf,
