@@ -32,11 +32,7 @@ fn bench(c: &mut Criterion) {
     let tract = TractModel::load(&path, 40).expect("the ONNX fixture loads");
     let parts = PipelineParts::placeholder(
         MfscParams::from(MfscConfig::grid(16_000)),
-        Windows {
-            audio: 28,
-            phones: 11,
-            output: 5,
-        },
+        Windows::centred(28, 11, 5, 4),
         18,
     );
     let cal: Vec<(Vec<u8>, Vec<f32>)> = (0..200)

@@ -94,20 +94,12 @@ fn main() {
         (
             "GRID-like 16 kHz, 25 fps, r 4, windows 28/11/5",
             MfscConfig::grid(16_000),
-            Windows {
-                audio: 28,
-                phones: 11,
-                output: 5,
-            },
+            Windows::centred(28, 11, 5, 4),
         ),
         (
             "SAVEE-like 16 kHz, 60 fps, r 2, windows 30/7/3",
             MfscConfig::savee(16_000),
-            Windows {
-                audio: 30,
-                phones: 7,
-                output: 3,
-            },
+            Windows::centred(30, 7, 3, 2),
         ),
     ];
     println!(

@@ -158,11 +158,24 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         d.ratio,
         cfg.fps
     );
-    let _ = writeln!(
-        t,
-        "| windows | audio {} MFSC frames, phones {} video frames, output {} video frames |",
-        d.audio_rows, d.phone_frames, d.output_frames
-    );
+    if b.windows.is_centred(d.ratio as u16) {
+        let _ = writeln!(
+            t,
+            "| windows | audio {} MFSC frames, phones {} video frames, output {} video frames |",
+            d.audio_rows, d.phone_frames, d.output_frames
+        );
+    } else {
+        let _ = writeln!(
+            t,
+            "| windows | audio {} MFSC frames ({} after the frame), phones {} video frames ({} after), output {} video frames ({} after the centre) |",
+            d.audio_rows,
+            d.audio_future,
+            d.phone_frames,
+            d.phone_future,
+            d.output_frames,
+            d.output_future
+        );
+    }
     let _ = writeln!(
         t,
         "| output | {} PCA parameters → 36 landmarks in a {} px frame |",

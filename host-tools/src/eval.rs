@@ -42,8 +42,8 @@ pub struct Bilabial {
     pub open_vowel_true_gap: f64,
 }
 
-/// Averages overlapping windows: `windows[i]` is the `[Kv, k]` prediction centred on
-/// `samples[i]`; returns the per-frame `[k]` estimate for each sample.
+/// Averages overlapping windows: `windows[i]` is the `[Kv, k]` prediction made at
+/// `samples[i]` (centred on it, or placed as the windows' future says); returns the per-frame `[k]` estimate for each sample.
 pub fn temporal_mean(
     prepared: &Prepared,
     samples: &[(usize, usize)],
@@ -51,7 +51,13 @@ pub fn temporal_mean(
 ) -> Vec<Vec<f64>> {
     let k = prepared.pipeline.shape.k();
     let kv = prepared.pipeline.windows.output;
-    let h = kv / 2;
+    // Frame v averages the predictions of centres v − fo ..= v + po, its offset in centre c's
+    // window being v + po − c.
+    let r = prepared.pipeline.mfsc.ratio as usize;
+    let (po, fo) = (
+        prepared.pipeline.windows.pasts(r).output,
+        prepared.pipeline.windows.futures(r).output,
+    );
     let index: std::collections::HashMap<(usize, usize), usize> =
         samples.iter().enumerate().map(|(i, &s)| (s, i)).collect();
     samples
@@ -61,11 +67,11 @@ pub fn temporal_mean(
             let [a, b] = utt.piece_of(v);
             let mut acc = vec![0.0; k];
             let mut n = 0.0f64;
-            for c in v.saturating_sub(h).max(a)..=(v + h).min(b - 1) {
+            for c in v.saturating_sub(fo).max(a)..=(v + po).min(b - 1) {
                 let Some(&i) = index.get(&(u, c)) else {
                     continue;
                 };
-                let off = v + h - c;
+                let off = v + po - c;
                 let w = &windows[i * kv * k + off * k..i * kv * k + (off + 1) * k];
                 for (a, &x) in acc.iter_mut().zip(w) {
                     *a += f64::from(x);

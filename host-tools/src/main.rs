@@ -258,6 +258,24 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Quality against lookahead: models trained with different lookaheads (`corpus prepare
+    /// --lookahead-ms`), each measured on real clips as `eval-speech` does and, if given, by its
+    /// run's synthetic test MSE: curve.md, curve.json, curve.png.
+    LookaheadCurve {
+        /// Model files (.sfm), one per lookahead.
+        #[arg(required = true)]
+        models: Vec<PathBuf>,
+        /// Folders of clips.
+        #[arg(long = "clips", required = true)]
+        clips: Vec<PathBuf>,
+        /// `speechface eval` reports (REPORT.json) of the models' runs, one per model in the
+        /// same order.
+        #[arg(long = "synthetic")]
+        synthetic: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// The main job on a bundled real clip: CMU ARCTIC a0009 and its real phone labels through
     /// the shipped multimodal model, as `animate` runs it.
     Demo {
@@ -340,6 +358,10 @@ enum CorpusCommand {
         /// Sentences per speaker (default: grid 200, savee 105, i.e. 15 per emotion).
         #[arg(long)]
         sentences: Option<usize>,
+        /// What the speakers say: GRID's six-word commands, varied everyday English (p, b and m
+        /// in many words and places, for models meant for real speech), or half of each.
+        #[arg(long, value_enum, default_value_t = SynthText::Grid)]
+        text: SynthText,
         /// Seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -373,6 +395,11 @@ enum CorpusCommand {
         /// Windows r·Ka,Kp,Kv (default: 28,11,5 at 25 fps; 30,7,3 at 60 fps).
         #[arg(long)]
         windows: Option<speechface_host::prepare::Windows>,
+        /// Live models: keep the windows' past parts but only as much future as a lookahead
+        /// of at most this many ms allows (at least the analysis window's 7.5 ms overhang at
+        /// 25 fps); the output window then lies wholly after its centre.
+        #[arg(long)]
+        lookahead_ms: Option<f64>,
         /// Validation speakers (held out; default one in eight).
         #[arg(long)]
         val_speakers: Option<usize>,
@@ -410,6 +437,13 @@ enum CorpusCommand {
 enum SynthPreset {
     Grid,
     Savee,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SynthText {
+    Grid,
+    Varied,
+    Mixed,
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -781,6 +815,17 @@ wrote {}",
             println!("\nwrote {}", out.display());
             Ok(())
         }
+        Command::LookaheadCurve {
+            models,
+            clips,
+            synthetic,
+            out,
+        } => {
+            let c = speechface_host::lookahead::run(&models, &clips, &synthetic, &out)?;
+            print!("{}", c.markdown());
+            println!("\nwrote {}", out.display());
+            Ok(())
+        }
         Command::Demo { out } => {
             use speechface_host::demo;
             println!("speechface demo: \"{}\"", demo::SENTENCE);
@@ -912,6 +957,7 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             preset,
             speakers,
             sentences,
+            text,
             seed,
             jobs,
         } => {
@@ -928,6 +974,11 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
                 preset,
                 speakers: speakers.unwrap_or(default_speakers),
                 sentences: sentences.unwrap_or(default_sentences),
+                text: match text {
+                    SynthText::Grid => speechface_host::synth::Text::Grid,
+                    SynthText::Varied => speechface_host::synth::Text::Varied,
+                    SynthText::Mixed => speechface_host::synth::Text::Mixed,
+                },
                 seed,
                 jobs,
                 progress: true,
@@ -957,6 +1008,7 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             dir,
             ratio,
             windows,
+            lookahead_ms,
             val_speakers,
             test_speakers,
             variance,
@@ -978,6 +1030,7 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             let opts = PrepareOptions {
                 ratio,
                 windows,
+                lookahead_ms,
                 val_speakers,
                 test_speakers,
                 variance,
@@ -1016,11 +1069,22 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
                 fig.display()
             );
             let w = p.pipeline.windows;
+            let r = p.pipeline.mfsc.ratio as usize;
+            let f = w.futures(r);
+            let (hop_ms, overhang_ms) = speechface_host::prepare::geometry_ms(
+                &p.pipeline.mfsc.config().geometry()?,
+                p.pipeline.mfsc.sample_rate,
+            );
             println!(
-                "windows: {} audio frames, {} phones, {} outputs; wrote {}",
+                "windows: {} audio frames ({} after the frame), {} phones ({} after), {} outputs \
+                 ({} after the centre); an audio model's lookahead {:.1} ms; wrote {}",
                 w.audio,
+                f.audio,
                 w.phones,
+                f.phones,
                 w.output,
+                f.output,
+                w.lookahead_ms(r, hop_ms, overhang_ms),
                 out.display()
             );
             Ok(())

@@ -371,11 +371,7 @@ pub fn prepared_from_recordings(
             mean: f32s(b.zscore.mean),
             std: f32s(b.zscore.std),
         },
-        windows: Windows {
-            audio: usize::from(b.windows.audio),
-            phones: usize::from(b.windows.phones),
-            output: usize::from(b.windows.output),
-        },
+        windows: Windows::from_runtime(&b.windows, b.mfsc.ratio as usize),
         phones: speechface::phones::PHONE_NAMES
             .iter()
             .map(|s| (*s).to_owned())

@@ -390,3 +390,84 @@ mod tests {
         assert!(shape_modes(&model, Path::new("/nonexistent/dir/x.png")).is_err());
     }
 }
+
+/// Quality against lookahead: real-speech figures (0 to 1) above, the synthetic test
+/// shape-space MSE below (left out when `mse` is empty).
+pub fn lookahead_curve(
+    figures: &[(&str, Vec<(f64, f64)>)],
+    mse: &[(f64, f64)],
+    path: &Path,
+) -> Result<(), PlotError> {
+    fonts();
+    let e = err(path);
+    let root = BitMapBackend::new(path, (900, if mse.is_empty() { 450 } else { 750 }))
+        .into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
+    let all = figures.iter().flat_map(|f| f.1.iter()).chain(mse);
+    let x_hi = all.map(|p| p.0).fold(0.0f64, f64::max).max(10.0) * 1.05;
+    let (top, bottom) = if mse.is_empty() {
+        (root.clone(), None)
+    } else {
+        let (t, b) = root.split_vertically(450);
+        (t, Some(b))
+    };
+    let mut chart = ChartBuilder::on(&top)
+        .caption("real speech against lookahead", ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(35)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0f64..x_hi, 0f64..1.05)
+        .map_err(|x| e(x.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("lookahead (ms)")
+        .y_desc("pooled figure")
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    let colours = [RED, BLACK, BLUE, GREEN];
+    for ((name, points), colour) in figures.iter().zip(colours) {
+        chart
+            .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))
+            .map_err(|x| e(x.to_string()))?
+            .label(*name)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+        chart
+            .draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+            .map_err(|x| e(x.to_string()))?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|x| e(x.to_string()))?;
+    if let Some(bottom) = bottom {
+        let hi = mse.iter().map(|p| p.1).fold(0.0f64, f64::max).max(1e-3) * 1.15;
+        let mut chart = ChartBuilder::on(&bottom)
+            .caption(
+                "synthetic test speaker: shape-space MSE per landmark",
+                ("sans-serif", 16),
+            )
+            .margin(15)
+            .x_label_area_size(35)
+            .y_label_area_size(50)
+            .build_cartesian_2d(0f64..x_hi, 0f64..hi)
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("lookahead (ms)")
+            .y_desc("MSE (px²)")
+            .draw()
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .draw_series(LineSeries::new(mse.iter().copied(), MAGENTA.stroke_width(2)))
+            .map_err(|x| e(x.to_string()))?;
+        chart
+            .draw_series(mse.iter().map(|&p| Circle::new(p, 4, MAGENTA.filled())))
+            .map_err(|x| e(x.to_string()))?;
+    }
+    root.present().map_err(|x| e(x.to_string()))
+}

@@ -2,9 +2,10 @@
 //!
 //! Per video frame: the runtime's MFSC (r audio frames) z-scored with training-set statistics,
 //! the phone at the frame's centre, the shape-space landmarks and their PCA parameters. Windows
-//! centred on a frame (r·Ka audio frames, Kp phones, Kv output frames) are cut at training time
-//! by [`Prepared::audio_window`], [`Prepared::phone_window`] and [`Prepared::target_window`],
-//! edges padded by repetition.
+//! around a frame (r·Ka audio frames, Kp phones, Kv output frames; centred, or with the short
+//! futures of `--lookahead-ms`, [`Windows`]) are cut at training time by
+//! [`Prepared::audio_window`], [`Prepared::phone_window`] and [`Prepared::target_window`], edges
+//! padded by repetition.
 //!
 //! A prepared folder holds `pipeline.json` (everything inference needs besides weights: MFSC
 //! settings, z-score statistics, windows, phone inventory, shape model; plus the speaker split)
@@ -31,36 +32,131 @@ pub const PIPELINE_VERSION: u32 = 1;
 /// [`MfscConfig`] (upper edge resolved), so the two cannot drift apart.
 pub use speechface::model::MfscParams as MfscSettings;
 
-/// Window lengths, in frames.
+/// Window lengths, in frames, and where they lie around the predicted frame.
+///
+/// Without `future` the windows are centred (the paper's; `audio` is `r` times an odd number,
+/// the others odd). With it, each window ends its future's frames after the predicted frame,
+/// as [`speechface::model::Windows`] defines it; `corpus prepare --lookahead-ms` sets it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Windows {
-    /// Audio frames (`r·Ka`; `Ka` odd).
+    /// Audio frames (`r·Ka`).
     pub audio: usize,
-    /// Phone frames `Kp` (odd).
+    /// Phone frames `Kp`.
     pub phones: usize,
-    /// Output frames `Kv` (odd).
+    /// Output frames `Kv`.
+    pub output: usize,
+    /// How much of each window lies after the predicted frame (absent: centred).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub future: Option<Future>,
+}
+
+/// The future parts of [`Windows`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Future {
+    /// Audio frames after the predicted video frame's last one.
+    pub audio: usize,
+    /// Phone frames after the predicted frame.
+    pub phones: usize,
+    /// Output frames after the centre.
     pub output: usize,
 }
 
 impl Windows {
-    /// The paper's defaults: (28, 11, 5) at 25 fps, (30, 7, 3) at 60 fps.
-    pub fn default_for(fps: f64) -> Windows {
-        if fps > 40.0 {
-            Windows {
-                audio: 30,
-                phones: 7,
-                output: 3,
-            }
-        } else {
-            Windows {
-                audio: 28,
-                phones: 11,
-                output: 5,
-            }
+    /// Centred windows of these lengths.
+    pub fn centred(audio: usize, phones: usize, output: usize) -> Windows {
+        Windows {
+            audio,
+            phones,
+            output,
+            future: None,
         }
     }
 
+    /// The paper's defaults: (28, 11, 5) at 25 fps, (30, 7, 3) at 60 fps.
+    pub fn default_for(fps: f64) -> Windows {
+        if fps > 40.0 {
+            Windows::centred(30, 7, 3)
+        } else {
+            Windows::centred(28, 11, 5)
+        }
+    }
+
+    /// The future parts, with `r` audio frames per video frame (centred: each the half).
+    pub fn futures(&self, ratio: usize) -> Future {
+        self.future.unwrap_or(Future {
+            audio: self.audio.saturating_sub(ratio) / 2,
+            phones: self.phones.saturating_sub(1) / 2,
+            output: self.output.saturating_sub(1) / 2,
+        })
+    }
+
+    /// The past parts (phone and output frames before the predicted one; audio frames up to
+    /// and including the predicted video frame's).
+    pub fn pasts(&self, ratio: usize) -> Future {
+        let f = self.futures(ratio);
+        Future {
+            audio: self.audio - f.audio,
+            phones: self.phones - 1 - f.phones,
+            output: self.output - 1 - f.output,
+        }
+    }
+
+    /// Windows with the same past parts as these but futures short enough for a lookahead of
+    /// at most `ms` milliseconds: audio frames of `hop_ms` after a frame's end, analysis
+    /// windows reaching `overhang_ms` past their frame, video frames of `frame_ms`, and an
+    /// output window wholly in the future of its centre, so that a frame's temporal mean
+    /// takes only predictions already made. Fails when `ms` is shorter than the overhang
+    /// itself.
+    pub fn with_lookahead(
+        &self,
+        ratio: usize,
+        ms: f64,
+        hop_ms: f64,
+        overhang_ms: f64,
+        uses_audio: bool,
+    ) -> Result<Windows, String> {
+        let past = self.pasts(ratio);
+        let room = if uses_audio { ms - overhang_ms } else { ms };
+        if !(room >= 0.0) || !ms.is_finite() {
+            return Err(format!(
+                "a lookahead of {ms} ms is shorter than the analysis window's overhang past its                  frame ({overhang_ms} ms): ask for at least that"
+            ));
+        }
+        let fa = (room / hop_ms + 1e-9).floor() as usize;
+        let fp = fa / ratio.max(1);
+        Ok(Windows {
+            audio: past.audio + fa,
+            phones: past.phones + 1 + fp,
+            output: self.output,
+            future: Some(Future {
+                audio: fa,
+                phones: fp,
+                output: self.output - 1,
+            }),
+        })
+    }
+
+    /// The lookahead of an audio model with these windows, in ms (the runtime's
+    /// `Requirements::lookahead_ms` for it).
+    pub fn lookahead_ms(&self, ratio: usize, hop_ms: f64, overhang_ms: f64) -> f64 {
+        let rows = self.pasts(ratio).output * ratio + self.futures(ratio).audio;
+        rows as f64 * hop_ms + overhang_ms
+    }
+
     fn check(&self, ratio: usize) -> Result<(), String> {
+        if let Some(f) = self.future {
+            if self.audio == 0 || self.phones == 0 || self.output == 0 {
+                return Err("windows must be at least one frame long".into());
+            }
+            if f.audio >= self.audio || f.phones >= self.phones || f.output >= self.output {
+                return Err(format!(
+                    "each window's future part must be shorter than the window: audio {} of {}, \
+                     phones {} of {}, output {} of {}",
+                    f.audio, self.audio, f.phones, self.phones, f.output, self.output
+                ));
+            }
+            return Ok(());
+        }
         let ka = self.audio / ratio.max(1);
         if self.audio % ratio != 0 || ka % 2 == 0 {
             return Err(format!(
@@ -75,6 +171,37 @@ impl Windows {
             ));
         }
         Ok(())
+    }
+
+    /// The runtime's form (`u16` lengths, futures explicit).
+    pub fn to_runtime(&self, ratio: usize) -> Result<speechface::model::Windows, String> {
+        let f = self.futures(ratio);
+        let u = |x: usize, what: &str| {
+            u16::try_from(x).map_err(|_| format!("{what} {x} is too long"))
+        };
+        Ok(speechface::model::Windows {
+            audio: u(self.audio, "audio window")?,
+            phones: u(self.phones, "phone window")?,
+            output: u(self.output, "output window")?,
+            audio_future: u(f.audio, "audio future")?,
+            phones_future: u(f.phones, "phone future")?,
+            output_future: u(f.output, "output future")?,
+        })
+    }
+
+    /// From the runtime's form (`future` absent when centred).
+    pub fn from_runtime(w: &speechface::model::Windows, ratio: usize) -> Windows {
+        let centred = w.is_centred(u16::try_from(ratio).unwrap_or(0));
+        Windows {
+            audio: usize::from(w.audio),
+            phones: usize::from(w.phones),
+            output: usize::from(w.output),
+            future: (!centred).then_some(Future {
+                audio: usize::from(w.audio_future),
+                phones: usize::from(w.phones_future),
+                output: usize::from(w.output_future),
+            }),
+        }
     }
 }
 
@@ -95,11 +222,7 @@ impl std::str::FromStr for Windows {
                  e.g. 28,11,5"
             ));
         }
-        Ok(Windows {
-            audio: n(0)?,
-            phones: n(1)?,
-            output: n(2)?,
-        })
+        Ok(Windows::centred(n(0)?, n(1)?, n(2)?))
     }
 }
 
@@ -229,6 +352,8 @@ pub struct PrepareOptions {
     pub ratio: Option<u32>,
     /// Windows (default: [`Windows::default_for`]).
     pub windows: Option<Windows>,
+    /// Shorten the windows' futures to this lookahead, ms ([`Windows::with_lookahead`]).
+    pub lookahead_ms: Option<f64>,
     /// Validation speakers (default: one in eight, at least one).
     pub val_speakers: Option<usize>,
     /// Test speakers (default: one in eight, at least one).
@@ -253,6 +378,7 @@ impl Default for PrepareOptions {
         PrepareOptions {
             ratio: None,
             windows: None,
+            lookahead_ms: None,
             val_speakers: None,
             test_speakers: None,
             variance: 0.98,
@@ -299,6 +425,15 @@ pub fn split_speakers(
     })
 }
 
+/// An audio frame's hop and its analysis window's overhang past its frame, in ms.
+pub fn geometry_ms(g: &speechface::mfsc::Geometry, sample_rate: u32) -> (f64, f64) {
+    let ms = |samples: i64| samples as f64 * 1000.0 / f64::from(sample_rate);
+    (
+        ms(g.hop as i64),
+        ms((g.window as i64 + g.offset as i64 - g.hop as i64).max(0)),
+    )
+}
+
 /// Prepares the imported corpus in `corpus_dir` into `out`.
 pub fn prepare(
     corpus_dir: &Path,
@@ -325,12 +460,21 @@ pub fn prepare(
         }
     };
     let config = MfscConfig::new(rate, fps as f32, ratio);
-    config.geometry().map_err(|source| {
+    let geometry = config.geometry().map_err(|source| {
         CorpusError::Audio(crate::Error::Runtime {
             path: corpus_dir.to_owned(),
             source,
         })
     })?;
+    let windows = match opts.lookahead_ms {
+        None => windows,
+        Some(ms) => {
+            let (hop_ms, overhang_ms) = geometry_ms(&geometry, rate);
+            windows
+                .with_lookahead(ratio as usize, ms, hop_ms, overhang_ms, true)
+                .map_err(|m| bad(corpus_dir, m))?
+        }
+    };
     let speakers: Vec<String> = manifest
         .utterances
         .iter()
@@ -655,15 +799,15 @@ impl Prepared {
         out
     }
 
-    /// Audio window centred on video frame `v` of utterance `u`: `[r·Ka, bands]` row-major
-    /// (audio frame-major), audio frames clamped to the utterance.
+    /// Audio window of video frame `v` of utterance `u` (centred, or as its future says):
+    /// `[r·Ka, bands]` row-major (audio frame-major), audio frames clamped to the utterance.
     pub fn audio_window(&self, u: usize, v: usize, out: &mut [f32]) {
         let utt = &self.data.utterances[u];
         let r = self.pipeline.mfsc.ratio as usize;
         let bands = usize::from(self.pipeline.mfsc.bands);
         let n = utt.frames * r;
-        let half = (self.pipeline.windows.audio / r) / 2;
-        let first = (v as isize - half as isize) * r as isize;
+        let w = self.pipeline.windows;
+        let first = ((v + 1) * r + w.futures(r).audio) as isize - w.audio as isize;
         for (i, row) in out
             .chunks_mut(bands)
             .take(self.pipeline.windows.audio)
@@ -674,10 +818,11 @@ impl Prepared {
         }
     }
 
-    /// One-hot phone window centred on `v`: `[Kp, 41]`, frames clamped to the utterance.
+    /// One-hot phone window of `v`: `[Kp, 41]`, frames clamped to the utterance.
     pub fn phone_window(&self, u: usize, v: usize, out: &mut [f32]) {
         let utt = &self.data.utterances[u];
-        let half = self.pipeline.windows.phones / 2;
+        let r = self.pipeline.mfsc.ratio as usize;
+        let half = self.pipeline.windows.pasts(r).phones;
         out.fill(0.0);
         for (i, row) in out
             .chunks_mut(PHONE_COUNT)
@@ -690,12 +835,14 @@ impl Prepared {
         }
     }
 
-    /// Target window centred on `v`: `[Kv, k]`, frames clamped to the piece holding `v`.
+    /// Target window of the prediction at `v`: `[Kv, k]`, frames clamped to the piece holding
+    /// `v`.
     pub fn target_window(&self, u: usize, v: usize, out: &mut [f32]) {
         let utt = &self.data.utterances[u];
         let k = self.pipeline.shape.k();
         let [a, b] = utt.piece_of(v);
-        let half = self.pipeline.windows.output / 2;
+        let r = self.pipeline.mfsc.ratio as usize;
+        let half = self.pipeline.windows.pasts(r).output;
         for (i, row) in out
             .chunks_mut(k)
             .take(self.pipeline.windows.output)
@@ -748,11 +895,7 @@ mod tests {
                     mean: vec![0.0],
                     std: vec![1.0],
                 },
-                windows: Windows {
-                    audio: 6,
-                    phones: 3,
-                    output: 3,
-                },
+                windows: Windows::centred(6, 3, 3),
                 phones: PHONE_NAMES.iter().map(|s| (*s).to_owned()).collect(),
                 landmarks: LANDMARK_COUNT,
                 shape,
@@ -808,15 +951,109 @@ mod tests {
     }
 
     #[test]
+    fn windows_with_futures_end_where_they_say() {
+        let mut p = toy();
+        // r = 2: audio 5 frames ending 1 audio frame after video frame v's end; phones 2 with
+        // 0 after; output 3 wholly after the centre.
+        p.pipeline.windows = Windows {
+            audio: 5,
+            phones: 2,
+            output: 3,
+            future: Some(Future {
+                audio: 1,
+                phones: 0,
+                output: 2,
+            }),
+        };
+        let mut a = [0f32; 5];
+        // Frame 2 is audio frames 4, 5: the window is 2..=6.
+        p.audio_window(0, 2, &mut a);
+        assert_eq!(a, [2.0, 3.0, 4.0, 5.0, 6.0]);
+        p.audio_window(0, 0, &mut a);
+        assert_eq!(a, [0.0, 0.0, 0.0, 1.0, 2.0]);
+        p.audio_window(0, 5, &mut a);
+        assert_eq!(a, [8.0, 9.0, 10.0, 11.0, 11.0]);
+        let mut ph = [0f32; 2 * PHONE_COUNT];
+        p.phone_window(0, 2, &mut ph);
+        let hot: Vec<usize> = ph
+            .chunks(PHONE_COUNT)
+            .map(|r| r.iter().position(|&x| x == 1.0).unwrap())
+            .collect();
+        assert_eq!(hot, [6, 0], "frames 1 and 2");
+        // The prediction at 1 is frames 1, 2, 3; at 4, frames 4 and the piece's end repeated.
+        let mut t = [0f32; 3];
+        p.target_window(0, 1, &mut t);
+        assert_eq!(t, [10.0, 20.0, 30.0]);
+        p.target_window(0, 4, &mut t);
+        assert_eq!(t, [40.0, 40.0, 40.0]);
+        // The runtime reads the same windows.
+        let rt = p.pipeline.windows.to_runtime(2).unwrap();
+        assert_eq!(
+            (rt.audio_future, rt.phones_future, rt.output_future),
+            (1, 0, 2)
+        );
+        assert_eq!(Windows::from_runtime(&rt, 2), p.pipeline.windows);
+        let centred = Windows::centred(6, 3, 3);
+        assert_eq!(
+            Windows::from_runtime(&centred.to_runtime(2).unwrap(), 2),
+            centred
+        );
+    }
+
+    #[test]
+    fn a_lookahead_shortens_only_the_futures() {
+        // 16 kHz, 25 fps, r = 4: hop 10 ms, overhang 7.5 ms.
+        let w = Windows::centred(28, 11, 5);
+        let (hop, over) = (10.0, 7.5);
+        assert_eq!(w.lookahead_ms(4, hop, over), 207.5);
+        let live = w.with_lookahead(4, 60.0, hop, over, true).unwrap();
+        assert_eq!((live.audio, live.phones, live.output), (21, 7, 5));
+        assert_eq!(
+            live.future,
+            Some(Future {
+                audio: 5,
+                phones: 1,
+                output: 4
+            })
+        );
+        let (a, b) = (live.pasts(4), w.pasts(4));
+        assert_eq!((a.audio, a.phones), (b.audio, b.phones), "the inputs' pasts are kept");
+        assert_eq!(a.output, 0, "the output window lies after its centre");
+        assert_eq!(live.lookahead_ms(4, hop, over), 57.5);
+        assert!(live.check(4).is_ok());
+        // The shortest: only the overhang; shorter is refused with the minimum named.
+        let min = w.with_lookahead(4, 7.5, hop, over, true).unwrap();
+        assert_eq!((min.audio, min.lookahead_ms(4, hop, over)), (16, 7.5));
+        let e = w.with_lookahead(4, 5.0, hop, over, true).unwrap_err();
+        assert!(e.contains("7.5 ms"), "{e}");
+        assert!(w.with_lookahead(4, f64::NAN, hop, over, true).is_err());
+        // More than the centred windows had is allowed: the future grows.
+        let long = w.with_lookahead(4, 200.0, hop, over, true).unwrap();
+        assert_eq!((long.audio, long.lookahead_ms(4, hop, over)), (35, 197.5));
+        // Bad futures are named.
+        let mut bad = live;
+        bad.future = Some(Future {
+            audio: 21,
+            phones: 0,
+            output: 0,
+        });
+        assert!(bad.check(4).unwrap_err().contains("shorter than the window"));
+    }
+
+    #[test]
+    fn centred_windows_keep_the_pipeline_file_as_it_was() {
+        let json = serde_json::to_string(&Windows::centred(28, 11, 5)).unwrap();
+        assert_eq!(json, r#"{"audio":28,"phones":11,"output":5}"#);
+        let old: Windows = serde_json::from_str(&json).unwrap();
+        assert_eq!(old.future, None);
+    }
+
+    #[test]
     fn windows_parse_from_the_command_line_form() {
         let w: Windows = "28,11,5".parse().unwrap();
         assert_eq!(
             w,
-            Windows {
-                audio: 28,
-                phones: 11,
-                output: 5
-            }
+            Windows::centred(28, 11, 5)
         );
         assert_eq!("28, 11, 1".parse::<Windows>().unwrap().output, 1);
         assert!(
@@ -858,30 +1095,18 @@ mod tests {
             (vec!["s1".to_string()], vec!["s2".to_string()])
         );
         assert!(
-            Windows {
-                audio: 28,
-                phones: 11,
-                output: 5
-            }
+            Windows::centred(28, 11, 5)
             .check(4)
             .is_ok()
         );
         assert!(
-            Windows {
-                audio: 24,
-                phones: 11,
-                output: 5
-            }
+            Windows::centred(24, 11, 5)
             .check(4)
             .is_err(),
             "6 video frames: even"
         );
         assert!(
-            Windows {
-                audio: 30,
-                phones: 7,
-                output: 4
-            }
+            Windows::centred(30, 7, 4)
             .check(2)
             .is_err()
         );

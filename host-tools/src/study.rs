@@ -107,6 +107,7 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
                     preset,
                     speakers,
                     sentences,
+                    text: crate::synth::Text::Grid,
                     seed: opts.seed,
                     jobs: 2,
                     progress: opts.progress,

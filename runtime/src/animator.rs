@@ -8,11 +8,11 @@
 //!
 //! # Timing
 //! Video frame `v` covers audio samples `[v·r·H, (v+1)·r·H)` (`H` the hop) and its phone is the
-//! one sounding at its centre, `(v + ½) / fps` seconds. Windows are centred, so frame `v` comes
-//! out once the audio has reached a few frames past it: [`Requirements::lookahead_frames`] video
-//! frames plus the analysis window's overhang, [`Requirements::lookahead_samples`] in all. At the
-//! start and, after [`Animator::finish`], at the end, windows are padded by repeating the first
-//! and last frames, as in training.
+//! one sounding at its centre, `(v + ½) / fps` seconds. Frame `v` comes out once the audio has
+//! reached as far past it as its windows look ([`Windows`](crate::model::Windows): centred ones
+//! half their length, a live model's a few audio frames), plus the analysis window's overhang:
+//! [`Requirements::lookahead_samples`] in all. At the start and, after [`Animator::finish`], at
+//! the end, windows are padded by repeating the first and last frames, as in training.
 //!
 //! # Phones
 //! [`Animator::push_phone`] takes events — a phone and the time it starts — in time order; a
@@ -146,7 +146,6 @@ impl<'m, 'w> Core<'m, 'w> {
         let pca: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pca_words));
         let scratch = take(&mut ws, layout.scratch_words);
         let d = model.dims();
-        let (ha, hp, ho) = halves(model);
         let g = model.geometry();
         Ok(Core {
             model,
@@ -155,10 +154,7 @@ impl<'m, 'w> Core<'m, 'w> {
             bands: d.bands,
             ratio: d.ratio as u64,
             hop: g.hop as u64,
-            ha,
-            hp,
-            ho,
-            lin: lookahead(model),
+            shape: Shape::of(model),
             audio_cap: layout.audio_cap as u64,
             phone_cap: layout.phone_cap as u64,
             audio_i8,
@@ -190,11 +186,8 @@ struct Core<'m, 'w> {
     bands: usize,
     ratio: u64,
     hop: u64,
-    /// Half windows: audio, phones, output; and the input lookahead `max` of the used ones.
-    ha: u64,
-    hp: u64,
-    ho: u64,
-    lin: u64,
+    /// The windows' shape ([`Shape`]).
+    shape: Shape,
     /// Rings: audio rows, phones per frame, predictions per centre.
     audio_cap: u64,
     phone_cap: u64,
@@ -252,6 +245,49 @@ impl Gather {
     }
 }
 
+/// Where a model's windows lie around the predicted frame, in the animator's units.
+#[derive(Debug, Clone, Copy)]
+struct Shape {
+    /// Audio rows after the predicted frame's last one.
+    fa: u64,
+    /// Phone frames before and after the predicted one.
+    pp: u64,
+    fp: u64,
+    /// Output frames before and after the centre.
+    po: u64,
+    fo: u64,
+    /// Rows past the end of frame `c` that must be in before centre `c` is predicted (the
+    /// larger of the used inputs' futures).
+    need_rows: u64,
+    /// The same, rounded up to video frames.
+    need_frames: u64,
+}
+
+impl Shape {
+    fn of(model: &Model<'_>) -> Shape {
+        let d = model.dims();
+        let arch = model.arch();
+        let r = d.ratio.max(1) as u64;
+        let (fa, fp, fo) = (
+            d.audio_future as u64,
+            d.phone_future as u64,
+            d.output_future as u64,
+        );
+        let a = if arch.uses_audio() { fa } else { 0 };
+        let p = if arch.uses_phones() { fp * r } else { 0 };
+        let need_rows = a.max(p);
+        Shape {
+            fa,
+            pp: (d.phone_frames as u64).saturating_sub(1 + fp),
+            fp,
+            po: (d.output_frames as u64).saturating_sub(1 + fo),
+            fo,
+            need_rows,
+            need_frames: need_rows.div_ceil(r),
+        }
+    }
+}
+
 struct Layout {
     audio_cap: usize,
     phone_cap: usize,
@@ -266,16 +302,19 @@ struct Layout {
 impl Layout {
     fn of(model: &Model<'_>) -> Layout {
         let d = model.dims();
-        let (ha, hp, ho) = halves(model);
-        let lin = lookahead(model);
+        let sh = Shape::of(model);
         let int8 = model.precision() == Precision::Int8;
+        // Centre c reads rows from (c + 1)·r + fa − audio; the newest row in when it is
+        // predicted is (c + 1)·r + need_rows − 1.
         let audio_cap = if model.arch().uses_audio() {
-            (ha + lin + 1) as usize * d.ratio
+            (sh.need_rows - sh.fa) as usize + d.audio_rows
         } else {
             0
         };
         let bytes_to_words = |n: usize| if int8 { n.div_ceil(4) } else { n };
-        let phone_cap = (hp.max(ho) + lin + 1) as usize;
+        // Frames from the oldest still read (c − pp by the window, c − po by the next frame to
+        // emit) to the newest assigned.
+        let phone_cap = (sh.pp.max(sh.po) + sh.need_frames + 1) as usize;
         let k = d.components;
         let kv = d.output_frames;
         let window = if model.arch().uses_audio() {
@@ -305,39 +344,23 @@ impl Layout {
     }
 }
 
-fn halves(model: &Model<'_>) -> (u64, u64, u64) {
-    let d = model.dims();
-    (
-        (d.audio_rows / d.ratio / 2) as u64,
-        (d.phone_frames / 2) as u64,
-        (d.output_frames / 2) as u64,
-    )
-}
-
-/// Input lookahead in video frames: the largest half window among the inputs used.
-fn lookahead(model: &Model<'_>) -> u64 {
-    let (ha, hp, _) = halves(model);
-    let arch = model.arch();
-    let a = if arch.uses_audio() { ha } else { 0 };
-    let p = if arch.uses_phones() { hp } else { 0 };
-    a.max(p)
-}
-
 impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
     /// What an animator for `model` needs (workspace, own size, lookahead).
     pub fn requirements(model: &Model<'_>) -> Requirements {
         let layout = Layout::of(model);
         let g = model.geometry();
-        let (_, _, ho) = halves(model);
-        let frames = lookahead(model) + ho;
-        let frame_samples = (g.ratio * g.hop) as i64;
-        // Emitting frame v needs audio frame (v + frames + 1)·r − 1 complete.
+        let sh = Shape::of(model);
+        let frames = sh.po + sh.need_frames;
+        // Emitting frame v needs centre v + po, so audio row (v + po + 1)·r + need_rows − 1
+        // complete: (po·r + need_rows) hops past the frame's end, plus the analysis window's
+        // overhang.
         let overhang = if model.arch().uses_audio() {
             (g.window as i64 + g.offset as i64 - g.hop as i64).max(0)
         } else {
             0
         };
-        let samples = frames as i64 * frame_samples + overhang;
+        let rows = (sh.po * g.ratio as u64 + sh.need_rows) as i64;
+        let samples = rows * g.hop as i64 + overhang;
         Requirements {
             workspace_words: layout.words(),
             state_bytes: core::mem::size_of::<Self>(),
@@ -548,41 +571,40 @@ impl Core<'_, '_> {
             model.normalise(dst);
         }
         self.audio_rows = f.index + 1;
-        if self.audio_rows % self.ratio == 0 {
-            let complete = self.audio_rows / self.ratio; // video frames [0, complete) complete
-            self.frames_complete(complete, None, on_frame);
-        }
+        self.rows_complete(self.audio_rows, None, on_frame);
     }
 
     /// Text-only models: the audio only advances the clock.
     fn advance_clock(&mut self, n: u64, on_frame: &mut impl FnMut(&AnimFrame<'_>)) {
         self.samples += n;
         let complete = self.samples / (self.ratio * self.hop);
-        self.frames_complete(complete, None, on_frame);
+        self.rows_complete(complete * self.ratio, None, on_frame);
     }
 
-    /// Video frames `[0, complete)` have all their input; `total`: the signal's length in video
-    /// frames, once it has ended. Predicts and emits what that allows.
-    fn frames_complete(
+    /// Audio rows `[0, complete)` have all their input (for text-only models, the clock's);
+    /// `total`: the signal's length in video frames, once it has ended. Predicts and emits
+    /// what that allows.
+    fn rows_complete(
         &mut self,
         complete: u64,
         total: Option<u64>,
         on_frame: &mut impl FnMut(&AnimFrame<'_>),
     ) {
-        // Centre c needs input frames up to c + lin (clamped to the end once it is known).
+        // Centre c needs rows up to (c + 1)·r + need_rows − 1 (clamped to the end once it is
+        // known).
         loop {
             let c = self.next_centre;
             let ready = match total {
                 Some(t) => c < t,
-                None => c + self.lin < complete,
+                None => (c + 1) * self.ratio + self.shape.need_rows <= complete,
             };
             if !ready {
                 break;
             }
             self.predict(c, total);
             self.next_centre += 1;
-            // Frame v needs centres up to v + ho.
-            while self.next_emit + self.ho <= c {
+            // Frame v needs centres up to v + po.
+            while self.next_emit + self.shape.po <= c {
                 self.emit(self.next_emit, total, on_frame);
             }
         }
@@ -600,7 +622,7 @@ impl Core<'_, '_> {
             self.samples.div_ceil(self.hop)
         };
         let total = audio_frames.div_ceil(self.ratio);
-        self.frames_complete(total, Some(total), on_frame);
+        self.rows_complete(total * self.ratio, Some(total), on_frame);
     }
 
     fn predict(&mut self, c: u64, total: Option<u64>) {
@@ -611,13 +633,13 @@ impl Core<'_, '_> {
         let mut phones = [0u8; 64];
         let kp = d.phone_frames.min(64);
         let reach = if model.arch().uses_phones() {
-            self.hp
+            self.shape.fp
         } else {
             0
         };
         self.assign_phones((c + reach).min(last_frame));
         for (i, p) in phones.iter_mut().take(kp).enumerate() {
-            let f = (c + i as u64).saturating_sub(self.hp).min(last_frame);
+            let f = (c + i as u64).saturating_sub(self.shape.pp).min(last_frame);
             *p = self.phone_of(f);
         }
         let phones = if model.arch().uses_phones() {
@@ -625,11 +647,11 @@ impl Core<'_, '_> {
         } else {
             &phones[..0]
         };
-        // Audio rows (c − ha)·r … (c + ha + 1)·r − 1, clamped to the rows that exist.
+        // Audio rows (c + 1)·r + fa − rows … (c + 1)·r + fa − 1, clamped to the rows that exist.
         let bands = self.bands;
         let rows = d.audio_rows as u64;
         let last_row = self.audio_rows.saturating_sub(1);
-        let first = (c * self.ratio) as i64 - (self.ha * self.ratio) as i64;
+        let first = ((c + 1) * self.ratio + self.shape.fa) as i64 - rows as i64;
         let cap = self.audio_cap.max(1);
         let slot = (c % d.output_frames as u64) as usize * d.output_frames * d.components;
         let out_len = d.output_frames * d.components;
@@ -667,13 +689,15 @@ impl Core<'_, '_> {
         let d = *model.dims();
         let (k, kv) = (d.components, d.output_frames);
         let last = total.map_or(u64::MAX, |t| t.saturating_sub(1));
-        let lo = v.saturating_sub(self.ho);
-        let hi = (v + self.ho).min(last);
+        // The centres whose output windows cover v.
+        let (po, fo) = (self.shape.po, self.shape.fo);
+        let lo = v.saturating_sub(fo);
+        let hi = (v + po).min(last);
         self.pca.fill(0.0);
         let mut n = 0u32;
         for c in lo..=hi {
             let slot = (c % kv as u64) as usize * kv * k;
-            let off = (v + self.ho - c) as usize * k;
+            let off = (v + po - c) as usize * k;
             if let Some(w) = self.preds.get(slot + off..slot + off + k) {
                 for (a, &x) in self.pca.iter_mut().zip(w) {
                     *a += x;
@@ -705,8 +729,8 @@ impl Core<'_, '_> {
 mod tests {
     use super::*;
     use crate::mfsc::{Samples, extract};
-    use crate::model::Arch;
     use crate::model::testing::{K, Lcg, TestModel};
+    use crate::model::{Arch, Windows};
     use std::vec::Vec;
 
     fn clip(n: usize, seed: u64) -> Vec<i16> {
@@ -748,20 +772,19 @@ mod tests {
                 .rfind(|e| e.1 <= c)
                 .map_or(Phone::SIL.index() as u8, |e| e.0.index() as u8)
         };
-        let (ha, hp, ho) = (
-            d.audio_rows / d.ratio / 2,
-            d.phone_frames / 2,
-            d.output_frames / 2,
-        );
+        // Windows as `Windows` defines them: past parts and futures.
+        let (fa, fp, fo) = (d.audio_future, d.phone_future, d.output_future);
+        let pp = d.phone_frames - 1 - fp;
+        let po = d.output_frames - 1 - fo;
         let mut scratch = vec![0u32; network::scratch_words(m)];
         let mut preds = Vec::new();
         for c in 0..t {
             let phones: Vec<u8> = (0..d.phone_frames)
-                .map(|i| phone_of((c + i).saturating_sub(hp).min(t - 1)))
+                .map(|i| phone_of((c + i).saturating_sub(pp).min(t - 1)))
                 .collect();
             let mut win = Vec::new();
             for i in 0..d.audio_rows {
-                let j = (c as i64 - ha as i64) * d.ratio as i64 + i as i64;
+                let j = ((c + 1) * d.ratio + fa) as i64 - d.audio_rows as i64 + i as i64;
                 win.extend_from_slice(&rows[j.clamp(0, n as i64 - 1) as usize]);
             }
             let mut out = vec![0f32; d.output_frames * d.components];
@@ -786,14 +809,14 @@ mod tests {
             .map(|v| {
                 let mut acc = vec![0f32; d.components];
                 let mut cnt = 0;
-                let lo = v.saturating_sub(ho);
+                let lo = v.saturating_sub(fo);
                 for (c, pred) in preds
                     .iter()
                     .enumerate()
-                    .take((v + ho).min(t - 1) + 1)
+                    .take((v + po).min(t - 1) + 1)
                     .skip(lo)
                 {
-                    let off = (v + ho - c) * d.components;
+                    let off = (v + po - c) * d.components;
                     for (a, x) in acc.iter_mut().zip(&pred[off..off + d.components]) {
                         *a += x;
                     }
@@ -899,6 +922,91 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Windows of every kind: live (no future), short futures, lengths that are not `r` times an
+    /// odd number, futures longer than the past, and the centred ones written as version 2.
+    fn window_shapes() -> [Windows; 5] {
+        let w = |audio, phones, output, audio_future, phones_future, output_future| Windows {
+            audio,
+            phones,
+            output,
+            audio_future,
+            phones_future,
+            output_future,
+        };
+        [
+            w(9, 3, 1, 0, 0, 0),
+            w(10, 4, 2, 1, 1, 1),
+            w(12, 5, 3, 11, 4, 0),
+            w(7, 6, 3, 2, 0, 2),
+            w(12, 5, 3, 4, 2, 1),
+        ]
+    }
+
+    #[test]
+    fn any_windows_stream_as_their_definition_bit_for_bit() {
+        let audio = clip(16_000 + 123, 6);
+        let ev = events();
+        for windows in window_shapes() {
+            for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
+                for int8 in [true, false] {
+                    let t = TestModel::with_windows(arch, int8, 8, windows);
+                    let bytes = t.bytes();
+                    let m = Model::from_bytes(&bytes).unwrap();
+                    let want = batch(&m, &audio, &ev);
+                    for chunk in [1, 37, 640, audio.len()] {
+                        let got = stream(&m, &audio, &ev, chunk);
+                        assert_eq!(got.len(), want.len());
+                        for (i, ((idx, pca, ..), w)) in got.iter().zip(&want).enumerate() {
+                            assert_eq!(*idx, i as u64);
+                            assert_eq!(
+                                pca.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                                w.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                                "{windows:?} {arch:?} int8 {int8} chunk {chunk} frame {i}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_lookahead_follows_the_futures() {
+        // Frame v comes out exactly when `lookahead_samples` past its end ((v + 1) · 640) are
+        // in: frame 2 at sample 3 · 640 + lookahead.
+        let audio = clip(16_000, 4);
+        for windows in window_shapes() {
+            for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
+                let t = TestModel::with_windows(arch, true, 8, windows);
+                let bytes = t.bytes();
+                let m = Model::from_bytes(&bytes).unwrap();
+                let req = Animator::<512>::requirements(&m);
+                let mut ws = vec![0u32; req.workspace_words];
+                let mut a = Animator::<512>::new(&m, &mut ws).unwrap();
+                let before = 3 * 640 + req.lookahead_samples as usize - 1;
+                let mut n = 0;
+                a.push_i16(&audio[..before], |_| n += 1);
+                assert_eq!(n, 2, "{windows:?} {arch:?}");
+                a.push_i16(&audio[before..][..1], |_| n += 1);
+                assert_eq!(n, 3, "{windows:?} {arch:?}");
+            }
+        }
+        // A live audio model: no future audio, one output frame: only the analysis window's
+        // overhang (120 samples, 7.5 ms) is waited for.
+        let t = TestModel::with_windows(Arch::Speech, true, 8, window_shapes()[0]);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        let req = Animator::<512>::requirements(&m);
+        assert_eq!((req.lookahead_frames, req.lookahead_samples), (0, 120));
+        assert_eq!(req.lookahead_ms, 7.5);
+        // Audio future 1 row (160 samples) and output past 0: 280 samples.
+        let t = TestModel::with_windows(Arch::Speech, true, 8, window_shapes()[1]);
+        let bytes = t.bytes();
+        let m = Model::from_bytes(&bytes).unwrap();
+        let req = Animator::<512>::requirements(&m);
+        assert_eq!((req.lookahead_frames, req.lookahead_samples), (1, 280));
     }
 
     #[test]

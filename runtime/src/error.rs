@@ -61,7 +61,7 @@ pub enum Error {
     ModelVersion {
         /// Version in the file.
         found: u16,
-        /// Version this runtime reads.
+        /// Newest version this runtime reads (it reads every one from 1).
         supported: u16,
     },
     /// The model file is shorter than its header says.
@@ -209,7 +209,7 @@ impl fmt::Display for Error {
             ),
             Error::ModelVersion { found, supported } => write!(
                 f,
-                "model format version {found}, but this runtime reads version {supported}: \
+                "model format version {found}, but this runtime reads versions 1 to {supported}: \
                  convert the model again with the matching `speechface convert`"
             ),
             Error::ModelTruncated { expected, actual } => write!(

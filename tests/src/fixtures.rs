@@ -239,6 +239,12 @@ pub struct PreparedGrid {
 
 /// Builds a [`PreparedGrid`] in a temporary folder named after `name`.
 pub fn prepared_grid(name: &str) -> PreparedGrid {
+    prepared_grid_with(name, None)
+}
+
+/// [`prepared_grid`] with windows shortened to a lookahead of `lookahead_ms`
+/// (`corpus prepare --lookahead-ms`).
+pub fn prepared_grid_with(name: &str, lookahead_ms: Option<f64>) -> PreparedGrid {
     use speechface_host::corpus::import::{Format, ImportOptions, import};
     use speechface_host::prepare::{PrepareOptions, prepare};
     let root = tempdir(name);
@@ -257,6 +263,7 @@ pub fn prepared_grid(name: &str) -> PreparedGrid {
     let opts = PrepareOptions {
         val_speakers: Some(1),
         test_speakers: Some(0),
+        lookahead_ms,
         ..Default::default()
     };
     let prepared = prepare(&corpus, &prep, &opts).unwrap();

@@ -113,3 +113,54 @@ fn trained_models_convert_and_keep_parity_in_every_mode() {
         );
     }
 }
+
+/// A live model (`corpus prepare --lookahead-ms 60`: the audio window ends 5 audio frames after
+/// its video frame, the output window lies after its centre) trains, converts (format version
+/// 2), keeps parity, and the streaming animator emits each frame 57.5 ms after its end with the
+/// numbers of the batch windows.
+#[test]
+fn live_windows_train_convert_and_stream_as_the_batch() {
+    let grid = fixtures::prepared_grid_with("parity-live", Some(60.0));
+    let (prep, src) = (&grid.prep, &grid.src);
+    let p = Prepared::read(prep).unwrap();
+    let w = p.pipeline.windows;
+    let f = w.future.expect("a lookahead gives explicit futures");
+    // 25 fps at 25 kHz, r = 4: hop 10 ms, overhang 7.5 ms; the paper's 28,11,5 keep their past
+    // (16 audio frames up to the frame's end, 5 phones before) and get 5 audio frames, 1 phone
+    // and 4 output frames after.
+    assert_eq!((w.audio, w.phones, w.output), (21, 7, 5));
+    assert_eq!((f.audio, f.phones, f.output), (5, 1, 4));
+    let run = tempdir("parity-live-run");
+    let mut o = TrainOptions::new(TrainArch::Speech, fixtures::small_sizes());
+    o.epochs = 10;
+    o.patience = 1000;
+    o.batch = 16;
+    o.learning_rate = 3e-3;
+    o.seed = 9;
+    o.device = DeviceChoice::Flex;
+    train(prep, &run, &o, false, false).unwrap();
+    let reference = BurnReference::load(&run).unwrap();
+    let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();
+    let meta = Meta {
+        name: "fixture live".into(),
+        provenance: "tests/tests/convert_parity.rs".into(),
+    };
+    let cal = Calibration::Prepared {
+        prepared: &p,
+        frames: 2000,
+    };
+    let int8 = convert::convert(&reference.net, &parts, Quant::Int8, Some(&cal), &meta).unwrap();
+    assert_eq!(u16::from_le_bytes([int8.bytes[4], int8.bytes[5]]), 2);
+    let m = Model::from_bytes(&int8.bytes).unwrap();
+    let d = m.dims();
+    assert_eq!((d.audio_future, d.phone_future, d.output_future), (5, 1, 4));
+    let req = speechface::animator::Animator::<1024>::requirements(&m);
+    assert!((req.lookahead_ms - 57.5).abs() < 0.1, "{}", req.lookahead_ms);
+    let samples = parity::samples_of(&p);
+    let report = parity::compare("int8", &m, &reference, &p, &samples, true).unwrap();
+    assert!(report.passed(), "{report}");
+    let wav = src.join("audio_25k/s1/bbaf2n.wav");
+    let rec = parity::prepared_from_recordings(&m, std::slice::from_ref(&wav)).unwrap();
+    let d = parity::animator_vs_batch(&m, &rec, std::slice::from_ref(&wav)).unwrap();
+    assert!(d < 1e-4, "{d}");
+}

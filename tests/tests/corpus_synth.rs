@@ -12,7 +12,7 @@ use speechface_host::augment::{AugmentOptions, Parts};
 use speechface_host::corpus::import::{Format, ImportOptions, import};
 use speechface_host::corpus::{Emotion, Manifest};
 use speechface_host::prepare::{Part, PrepareOptions, prepare};
-use speechface_host::synth::{Preset, SynthOptions, synth};
+use speechface_host::synth::{Preset, SynthOptions, Text, synth};
 use speechface_tests::fixtures::tempdir;
 
 fn opts(preset: Preset, speakers: usize, sentences: usize, seed: u64) -> SynthOptions {
@@ -20,6 +20,7 @@ fn opts(preset: Preset, speakers: usize, sentences: usize, seed: u64) -> SynthOp
         preset,
         speakers,
         sentences,
+        text: Text::Grid,
         seed,
         jobs: 2,
         progress: false,

@@ -173,11 +173,7 @@ fn converted_onnx_models_keep_parity_with_tract() {
     let tract = TractModel::load(&data("onnx/tiny_preset_torch.onnx"), 40).unwrap();
     let parts = PipelineParts::placeholder(
         speechface::model::MfscParams::from(speechface::mfsc::MfscConfig::grid(16_000)),
-        speechface::model::Windows {
-            audio: 28,
-            phones: 11,
-            output: 5,
-        },
+        speechface::model::Windows::centred(28, 11, 5, 4),
         18,
     );
     let windows = vec![(vec![39u8; 11], vec![0.5f32; 28 * 40])];

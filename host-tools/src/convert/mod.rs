@@ -608,11 +608,9 @@ impl PipelineParts {
             mfsc: p.mfsc,
             mean: le(&p.zscore.mean),
             std: le(&p.zscore.std),
-            windows: Windows {
-                audio: u16_of(w.audio, "audio window")?,
-                phones: u16_of(w.phones, "phone window")?,
-                output: u16_of(w.output, "output window")?,
-            },
+            windows: w
+                .to_runtime(p.mfsc.ratio as usize)
+                .map_err(ConvertError::Mismatch)?,
             frame_px: crate::shape::FRAME_PX as f32,
             components: u16_of(p.shape.k(), "PCA components")?,
             shape_mean: le(&shape_mean),

@@ -176,11 +176,7 @@ mod tests {
             state ^= state << 17;
             ((state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) as f32 * 0.3
         };
-        let w = Windows {
-            audio: 12,
-            phones: 3,
-            output: 3,
-        };
+        let w = Windows::centred(12, 3, 3, 4);
         let mut dense = |inputs: usize, outputs: usize| FDense {
             inputs,
             outputs,

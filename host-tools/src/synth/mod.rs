@@ -1,7 +1,8 @@
 //! `corpus synth`: a synthetic GRID-like or SAVEE-like corpus, written in the real dataset's own
 //! layout so that the importer reads it like the real thing.
 //!
-//! - Sentences follow GRID's grammar (command, colour, preposition, letter, digit, adverb).
+//! - Sentences follow GRID's grammar (command, colour, preposition, letter, digit, adverb), or
+//!   are varied everyday English ([`text`]).
 //! - Speech comes from Festival (a real synthesiser, run as a subprocess) with its exact phone
 //!   timings (`utt.save.segs`); its diphone and HTS voices, with pitch level, range and speaking
 //!   rate varied, make the first eight speakers. Speakers 9 to 12 of the GRID-like preset are
@@ -21,6 +22,7 @@
 pub mod face;
 pub mod recordings;
 pub mod rng;
+pub mod text;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -34,6 +36,7 @@ use crate::landmarks;
 use crate::wav;
 use face::{Anchor, Expression, Identity};
 use rng::Rng;
+pub use text::{Sentence, Text};
 
 /// Which dataset to imitate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -64,6 +67,8 @@ pub struct SynthOptions {
     pub speakers: usize,
     /// Sentences per speaker.
     pub sentences: usize,
+    /// What they say.
+    pub text: Text,
     /// Seed.
     pub seed: u64,
     /// Festival processes at once.
@@ -108,58 +113,6 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SynthError + '_ {
 /// Standard deviation of the simulated tracker's jitter, per coordinate, in image pixels (faces
 /// are about 120 px wide, as in GRID's 360 × 288 videos).
 pub const TRACKER_NOISE_PX: f64 = 0.25;
-
-/// GRID's grammar.
-const COMMANDS: [&str; 4] = ["bin", "lay", "place", "set"];
-const COLOURS: [&str; 4] = ["blue", "green", "red", "white"];
-const PREPOSITIONS: [&str; 4] = ["at", "by", "in", "with"];
-const LETTERS: &str = "abcdefghijklmnopqrstuvxyz"; // no w
-const DIGITS: [&str; 10] = [
-    "zero", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine",
-];
-const ADVERBS: [&str; 4] = ["again", "now", "please", "soon"];
-
-/// A GRID sentence: its six words and its GRID-style id (`bbaf2n`).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Sentence {
-    /// The words.
-    pub words: [String; 6],
-    /// GRID's file name: the words' initials, the digit as a number.
-    pub id: String,
-}
-
-impl Sentence {
-    /// A random sentence.
-    pub fn random(rng: &mut Rng) -> Sentence {
-        let letter = LETTERS.as_bytes()[rng.below(LETTERS.len())] as char;
-        let digit = rng.below(10);
-        let words = [
-            COMMANDS[rng.below(4)].to_owned(),
-            COLOURS[rng.below(4)].to_owned(),
-            PREPOSITIONS[rng.below(4)].to_owned(),
-            letter.to_string(),
-            DIGITS[digit].to_owned(),
-            ADVERBS[rng.below(4)].to_owned(),
-        ];
-        let id: String = [
-            &words[0][..1],
-            &words[1][..1],
-            &words[2][..1],
-            &words[3],
-            &digit.to_string(),
-            &words[5][..1],
-        ]
-        .concat();
-        Sentence { words, id }
-    }
-
-    /// What Festival is asked to say (the letter in capitals, so it is spoken as a letter).
-    fn festival_text(&self) -> String {
-        let mut w = self.words.clone();
-        w[3] = w[3].to_uppercase();
-        w.join(" ")
-    }
-}
 
 /// The synthesiser a voice belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -437,6 +390,8 @@ pub struct SynthReport {
     pub preset: Preset,
     /// Seed.
     pub seed: u64,
+    /// What the speakers said.
+    pub text: Text,
     /// Utterances written.
     pub utterances: usize,
     /// Seconds of audio.
@@ -530,7 +485,7 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
         let mut per_emotion = [0usize; 7];
         for u in 0..opts.sentences {
             let sentence = loop {
-                let s = Sentence::random(&mut rng);
+                let s = Sentence::random(opts.text, &mut rng, u);
                 if used.len() >= 64_000 || used.insert(s.id.clone()) {
                     break s;
                 }
@@ -613,6 +568,7 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
     let report = SynthReport {
         preset: opts.preset,
         seed: opts.seed,
+        text: opts.text,
         utterances: plans.len(),
         seconds,
         speakers,
@@ -669,7 +625,7 @@ fn run_festival(tmp: &Path, batch: &[&Plan]) -> Result<(), SynthError> {
         let _ = writeln!(
             script,
             "(set! utt (SynthText \"{}\"))",
-            p.sentence.festival_text()
+            p.sentence.text
         );
         let _ = writeln!(script, "(utt.wave.resample utt 16000)");
         let _ = writeln!(script, "(utt.save.wave utt \"{stem}.wav\" 'riff)");
@@ -710,7 +666,7 @@ fn run_flite(tmp: &Path, batch: &[&Plan]) -> Result<(), SynthError> {
             .args(["-voice", v.name, "--setf"])
             .arg(format!("duration_stretch={stretch:.4}"))
             .arg("-t")
-            .arg(p.sentence.festival_text())
+            .arg(&p.sentence.text)
             .arg("-o")
             .arg(&wav_path)
             .arg("-psdur")
@@ -721,7 +677,7 @@ fn run_flite(tmp: &Path, batch: &[&Plan]) -> Result<(), SynthError> {
         if !o.status.success() || segs.is_empty() || !wav_path.is_file() {
             return Err(SynthError::Festival(format!(
                 "flite failed on \"{}\" (voice {}): {}{}",
-                p.sentence.festival_text(),
+                p.sentence.text,
                 v.name,
                 String::from_utf8_lossy(&o.stderr).trim(),
                 stdout.trim()
@@ -794,12 +750,16 @@ fn upsample2(x: &[f64]) -> Vec<f64> {
 }
 
 /// Reads Festival's `utt.save.words` output: (end time, word) after the `#` line.
-fn read_word_ends(path: &Path) -> Result<Vec<f64>, SynthError> {
+fn read_word_ends(path: &Path) -> Result<Vec<(f64, String)>, SynthError> {
     let text = std::fs::read_to_string(path).map_err(io(path))?;
     let body = text.split_once("\n#\n").map_or(text.as_str(), |(_, b)| b);
     Ok(body
         .lines()
-        .filter_map(|l| l.split_whitespace().next()?.parse().ok())
+        .filter_map(|l| {
+            let mut f = l.split_whitespace();
+            let end = f.next()?.parse().ok()?;
+            Some((end, f.nth(1).unwrap_or_default().to_lowercase()))
+        })
         .collect())
 }
 
@@ -899,7 +859,15 @@ fn finish_utterance(
         let total = audio.seconds();
         let mut text = format!("0 {} sil\n", (speech_start * 25_000.0).round());
         let mut start = speech_start;
-        for (w, end) in p.sentence.words.iter().zip(&ends) {
+        // The sentence's own words where Festival kept them one for one (always for GRID's
+        // grammar), else the words as Festival split them ("7" → "seven").
+        let festival_words: Vec<&str> = ends.iter().map(|(_, w)| w.as_str()).collect();
+        let words: Vec<&str> = if ends.len() == p.sentence.words.len() {
+            p.sentence.words.iter().map(String::as_str).collect()
+        } else {
+            festival_words
+        };
+        for (w, (end, _)) in words.iter().zip(&ends) {
             let _ = writeln!(
                 text,
                 "{} {} {w}",

@@ -104,10 +104,67 @@ impl From<crate::mfsc::MfscConfig> for MfscParams {
     }
 }
 
-/// Window lengths in frames, centred on the predicted frame.
+/// Window lengths in frames, and how many of each lie after the predicted video frame.
+///
+/// For the prediction at video frame `c` (`r` audio frames per video frame):
+/// - audio frames `[(c + 1)·r + audio_future − audio, (c + 1)·r + audio_future)`: the window
+///   ends `audio_future` audio frames after the end of frame `c`;
+/// - phone frames `[c + phones_future + 1 − phones, c + phones_future]`;
+/// - the output predicts frames `[c + output_future + 1 − output, c + output_future]`, and the
+///   temporal mean of frame `v` averages the predictions of centres
+///   `v − output_future ..= v + output − 1 − output_future`.
+///
+/// Centred windows ([`Windows::centred`], the paper's, all of format version 1) have each
+/// future the odd length's half: `audio_future = (audio − r) / 2`, `phones_future =
+/// (phones − 1) / 2`, `output_future = (output − 1) / 2`. A live model has short futures (the
+/// animator's lookahead follows from them) and `output_future = output − 1`, so that a
+/// frame's mean takes only predictions already made.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Windows {
+    /// Audio frames.
+    pub audio: u16,
+    /// Phone frames.
+    pub phones: u16,
+    /// Output frames.
+    pub output: u16,
+    /// Audio frames after the predicted video frame's last one (less than `audio`).
+    pub audio_future: u16,
+    /// Phone frames after the predicted frame (less than `phones`).
+    pub phones_future: u16,
+    /// Output frames after the centre (less than `output`).
+    pub output_future: u16,
+}
+
+impl Windows {
+    /// Centred windows of these lengths (`audio` is `ratio` times an odd number of video
+    /// frames; `phones` and `output` odd).
+    pub const fn centred(audio: u16, phones: u16, output: u16, ratio: u16) -> Windows {
+        Windows {
+            audio,
+            phones,
+            output,
+            audio_future: audio.saturating_sub(ratio) / 2,
+            phones_future: phones.saturating_sub(1) / 2,
+            output_future: output.saturating_sub(1) / 2,
+        }
+    }
+
+    /// Whether these are the centred windows of their lengths, as format version 1 stores them.
+    pub fn is_centred(&self, ratio: u16) -> bool {
+        let odd = |x: u16| x % 2 == 1;
+        ratio > 0
+            && self.audio % ratio == 0
+            && odd(self.audio / ratio)
+            && odd(self.phones)
+            && odd(self.output)
+            && *self == Windows::centred(self.audio, self.phones, self.output, ratio)
+    }
+}
+
+/// Format version 1's windows: lengths only, centred on the predicted frame.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WindowsV1 {
     /// Audio frames `r·Ka` (`Ka` odd).
     pub audio: u16,
     /// Phone frames `Kp` (odd).
@@ -239,9 +296,11 @@ pub struct Network<'a> {
     pub output: Dense<'a>,
 }
 
-/// The whole payload.
+/// The whole payload. `W` is the windows' encoding: [`Windows`] (format version 2), or
+/// [`WindowsV1`] for version 1 files (the loader reads them, [`super::encode`] writes them for
+/// centred windows, so that such files stay byte for byte what they were).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Blob<'a> {
+pub struct Blob<'a, W = Windows> {
     /// Human-readable name.
     pub name: &'a str,
     /// Size preset (`tiny`, `paper`, or a custom name).
@@ -254,7 +313,7 @@ pub struct Blob<'a> {
     #[serde(borrow)]
     pub zscore: Normaliser<'a>,
     /// Windows.
-    pub windows: Windows,
+    pub windows: W,
     /// Phone inventory in index order, names separated by single spaces (must be the runtime's).
     pub phones: &'a str,
     /// Landmarks per frame (36).
@@ -265,4 +324,22 @@ pub struct Blob<'a> {
     /// Network.
     #[serde(borrow)]
     pub network: Network<'a>,
+}
+
+impl<'a, W> Blob<'a, W> {
+    /// The same payload with its windows mapped by `f`.
+    pub fn map_windows<V>(self, f: impl FnOnce(W) -> V) -> Blob<'a, V> {
+        Blob {
+            name: self.name,
+            preset: self.preset,
+            provenance: self.provenance,
+            mfsc: self.mfsc,
+            zscore: self.zscore,
+            windows: f(self.windows),
+            phones: self.phones,
+            landmarks: self.landmarks,
+            shape: self.shape,
+            network: self.network,
+        }
+    }
 }

@@ -6,11 +6,11 @@
 //! | bytes | field |
 //! |---|---|
 //! | 0..4 | magic `SFMD` |
-//! | 4..6 | format version, `u16` little-endian ([`FORMAT_VERSION`]) |
+//! | 4..6 | format version, `u16` little-endian: 2 ([`FORMAT_VERSION`]), or 1 for files whose windows are centred (read and written as before) |
 //! | 6..8 | flags, `u16` little-endian: bit 0 [`FLAG_SIGNED`]; the other bits zero |
 //! | 8..12 | payload length `n`, `u32` little-endian |
 //! | 12..16 | CRC-32 of the payload ([`crate::crc32`]), `u32` little-endian |
-//! | 16..16+n | payload: a postcard-encoded [`Blob`] |
+//! | 16..16+n | payload: a postcard-encoded [`Blob`] (version 1: `Blob<WindowsV1>`) |
 //! | 16+n..16+n+64 | signed files only: the Ed25519 signature of bytes `0..16+n` |
 //!
 //! # Signed models
@@ -58,7 +58,7 @@ mod format;
 
 pub use format::{
     Activation, Arch, Blob, Conv, Dense, MAX_DENSE, MfscParams, Network, Normaliser, Params,
-    ShapeParams, Windows,
+    ShapeParams, Windows, WindowsV1,
 };
 
 use crate::Error;
@@ -71,8 +71,12 @@ use crate::quant::Requantizer;
 
 /// The four magic bytes.
 pub const MAGIC: [u8; 4] = *b"SFMD";
-/// The format version this runtime reads and writes.
-pub const FORMAT_VERSION: u16 = 1;
+/// The newest format version this runtime reads and writes: 2, where each window says how much
+/// of it lies in the future ([`Windows`]). Version 1 (centred windows) is read too, and written
+/// for centred windows.
+pub const FORMAT_VERSION: u16 = 2;
+/// The oldest format version this runtime reads.
+pub const OLDEST_FORMAT_VERSION: u16 = 1;
 /// Header bytes before the payload.
 pub const HEADER_LEN: usize = 16;
 /// Header flag (bytes 6..8): a signature follows the payload.
@@ -95,6 +99,9 @@ pub const MAX_WINDOWS: Windows = Windows {
     audio: 256,
     phones: 63,
     output: 31,
+    audio_future: 255,
+    phones_future: 62,
+    output_future: 30,
 };
 
 /// How the network's numbers are stored.
@@ -115,12 +122,18 @@ pub struct Dims {
     pub bands: usize,
     /// Audio frames per video frame `r`.
     pub ratio: usize,
-    /// Audio window rows `r·Ka`.
+    /// Audio window rows (`r·Ka` for centred windows).
     pub audio_rows: usize,
     /// Phone window `Kp`.
     pub phone_frames: usize,
     /// Output window `Kv`.
     pub output_frames: usize,
+    /// Audio rows of the window after the predicted video frame's last row.
+    pub audio_future: usize,
+    /// Phone frames of the window after the predicted frame.
+    pub phone_future: usize,
+    /// Output frames after the centre.
+    pub output_future: usize,
     /// PCA components `k`.
     pub components: usize,
     /// Width of the last text hidden layer (0 without phones).
@@ -154,12 +167,26 @@ pub fn encode(blob: &Blob<'_>, buf: &mut [u8]) -> Result<usize, Error> {
         actual: capacity as u32,
     };
     let (header, payload) = buf.split_at_mut_checked(HEADER_LEN).ok_or(too_small)?;
-    let n = postcard::to_slice(blob, payload)
-        .map_err(|_| too_small)?
-        .len();
+    let w = blob.windows;
+    let ratio = u16::try_from(blob.mfsc.ratio).unwrap_or(0);
+    let (version, n) = if w.is_centred(ratio) {
+        let v1 = blob.clone().map_windows(|w| WindowsV1 {
+            audio: w.audio,
+            phones: w.phones,
+            output: w.output,
+        });
+        (1u16, postcard::to_slice(&v1, payload).map_err(|_| too_small)?.len())
+    } else {
+        (
+            FORMAT_VERSION,
+            postcard::to_slice(blob, payload)
+                .map_err(|_| too_small)?
+                .len(),
+        )
+    };
     let crc = crc32(payload.get(..n).ok_or(too_small)?);
     header[0..4].copy_from_slice(&MAGIC);
-    header[4..6].copy_from_slice(&FORMAT_VERSION.to_le_bytes());
+    header[4..6].copy_from_slice(&version.to_le_bytes());
     header[6..8].copy_from_slice(&[0, 0]);
     header[8..12].copy_from_slice(&(n as u32).to_le_bytes());
     header[12..16].copy_from_slice(&crc.to_le_bytes());
@@ -223,7 +250,7 @@ pub fn split(bytes: &[u8]) -> Result<(&[u8], Option<&[u8]>), Error> {
         return Err(Error::ModelBadMagic);
     }
     let version = u16::from_le_bytes([bytes[4], bytes[5]]);
-    if version != FORMAT_VERSION {
+    if !(OLDEST_FORMAT_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(Error::ModelVersion {
             found: version,
             supported: FORMAT_VERSION,
@@ -285,12 +312,34 @@ impl<'a> Model<'a> {
         if computed != stored {
             return Err(Error::ModelChecksum { stored, computed });
         }
-        let (blob, rest) = postcard::take_from_bytes::<Blob<'a>>(payload).map_err(|e| match e {
+        let decode_error = |e| match e {
             postcard::Error::DeserializeBadEnum | postcard::Error::SerdeDeCustom => Error::UnsupportedOperator {
                 what: "an unknown layer kind, activation or architecture, or more layers than this runtime holds",
             },
             _ => Error::ModelCorrupt,
-        })?;
+        };
+        let version = u16::from_le_bytes([signed[4], signed[5]]);
+        let (blob, rest) = if version == 1 {
+            let (v1, rest) =
+                postcard::take_from_bytes::<Blob<'a, WindowsV1>>(payload).map_err(decode_error)?;
+            let ratio = u16::try_from(v1.mfsc.ratio).unwrap_or(0);
+            let w = v1.windows;
+            let odd = |x: u16| x % 2 == 1;
+            if ratio == 0
+                || w.audio % ratio != 0
+                || !odd(w.audio / ratio)
+                || !odd(w.phones)
+                || !odd(w.output)
+            {
+                return Err(inconsistent(
+                    "windows: audio must be the ratio times an odd number, phone and output odd",
+                ));
+            }
+            let blob = v1.map_windows(|w| Windows::centred(w.audio, w.phones, w.output, ratio));
+            (blob, rest)
+        } else {
+            postcard::take_from_bytes::<Blob<'a>>(payload).map_err(decode_error)?
+        };
         if !rest.is_empty() {
             return Err(inconsistent("payload continues after the model"));
         }
@@ -323,15 +372,13 @@ impl<'a> Model<'a> {
         }
 
         let w = blob.windows;
-        let odd = |x: u16| x % 2 == 1;
-        if w.audio == 0
-            || w.audio as usize % ratio != 0
-            || !odd((w.audio as usize / ratio) as u16)
-            || !odd(w.phones)
-            || !odd(w.output)
+        if w.audio == 0 || w.phones == 0 || w.output == 0 {
+            return Err(inconsistent("windows: every length at least one frame"));
+        }
+        if w.audio_future >= w.audio || w.phones_future >= w.phones || w.output_future >= w.output
         {
             return Err(inconsistent(
-                "windows: audio must be the ratio times an odd number, phone and output odd",
+                "windows: each future part shorter than its window",
             ));
         }
         if w.audio > MAX_WINDOWS.audio
@@ -484,6 +531,9 @@ impl<'a> Model<'a> {
             audio_rows: rows,
             phone_frames: kp,
             output_frames: usize::from(w.output),
+            audio_future: usize::from(w.audio_future),
+            phone_future: usize::from(w.phones_future),
+            output_future: usize::from(w.output_future),
             components: k,
             text_width,
             speech_width,
@@ -773,6 +823,66 @@ mod tests {
     }
 
     #[test]
+    fn centred_windows_stay_version_1_and_others_are_version_2() {
+        // Centred windows are written as format version 1, byte for byte as before version 2.
+        let t = TestModel::new(Arch::Multimodal, true, 4);
+        let v1 = t.bytes();
+        assert_eq!(u16::from_le_bytes([v1[4], v1[5]]), 1);
+        let m = Model::from_bytes(&v1).unwrap();
+        let d = m.dims();
+        assert_eq!((d.audio_future, d.phone_future, d.output_future), (4, 2, 1));
+        // The same model with a shorter future: version 2, and it loads as written.
+        let live = Windows {
+            audio_future: 1,
+            phones_future: 0,
+            output_future: 2,
+            ..t.windows
+        };
+        let t2 = TestModel::with_windows(Arch::Multimodal, true, 4, live);
+        let v2 = t2.bytes();
+        assert_eq!(u16::from_le_bytes([v2[4], v2[5]]), 2);
+        let m2 = Model::from_bytes(&v2).unwrap();
+        assert_eq!(m2.blob().windows, live);
+        let d2 = m2.dims();
+        assert_eq!((d2.audio_future, d2.phone_future, d2.output_future), (1, 0, 2));
+        // Version 2 needs no odd lengths: 10 audio frames (not r = 4 times an odd number), 4
+        // phone frames, 2 output frames.
+        let even = Windows {
+            audio: 10,
+            phones: 4,
+            output: 2,
+            audio_future: 0,
+            phones_future: 1,
+            output_future: 1,
+        };
+        let t3 = TestModel::with_windows(Arch::Multimodal, false, 4, even);
+        assert_eq!(Model::from_bytes(&t3.bytes()).unwrap().blob().windows, even);
+        // Version 1 still requires them: the same even windows stored as version 1 are refused.
+        let blob = t3.blob().map_windows(|w| WindowsV1 {
+            audio: w.audio,
+            phones: w.phones,
+            output: w.output,
+        });
+        let mut buf = std::vec![0u8; 1 << 16];
+        let n = postcard::to_slice(&blob, &mut buf[HEADER_LEN..]).unwrap().len();
+        let crc = crc32(&buf[HEADER_LEN..HEADER_LEN + n]);
+        buf[0..4].copy_from_slice(&MAGIC);
+        buf[4..6].copy_from_slice(&1u16.to_le_bytes());
+        buf[8..12].copy_from_slice(&(n as u32).to_le_bytes());
+        buf[12..16].copy_from_slice(&crc.to_le_bytes());
+        assert_eq!(
+            Model::from_bytes(&buf[..HEADER_LEN + n]),
+            Err(inconsistent(
+                "windows: audio must be the ratio times an odd number, phone and output odd"
+            ))
+        );
+        // A version 2 payload labelled version 1 does not decode as a model.
+        let mut relabelled = v2.clone();
+        relabelled[4] = 1;
+        assert!(Model::from_bytes(&relabelled).is_err());
+    }
+
+    #[test]
     fn header_faults_are_named() {
         let t = TestModel::new(Arch::Multimodal, true, 1);
         let good = t.bytes();
@@ -786,7 +896,7 @@ mod tests {
             Model::from_bytes(&b),
             Err(Error::ModelVersion {
                 found: 9,
-                supported: 1
+                supported: 2
             })
         );
         for cut in [0, 3, 15, 16, 17, good.len() / 2, good.len() - 1] {
@@ -938,6 +1048,9 @@ mod tests {
         let inc = |e: &Error| matches!(e, Error::ModelInconsistent { .. });
         check(&|b| b.network.output.outputs = 11, inc);
         check(&|b| b.windows.output = 4, inc);
+        check(&|b| b.windows.audio_future = 12, inc);
+        check(&|b| b.windows.phones_future = 5, inc);
+        check(&|b| b.windows.output_future = 3, inc);
         check(&|b| b.windows.audio = 10, inc);
         check(&|b| b.phones = "aa ae", inc);
         check(&|b| b.landmarks = 68, inc);

@@ -123,13 +123,18 @@ pub const K: usize = 4;
 
 impl TestModel {
     pub fn new(arch: Arch, int8: bool, seed: u64) -> TestModel {
+        TestModel::with_windows(arch, int8, seed, Windows::centred(12, 5, 3, 4))
+    }
+
+    /// The same kind of model for other windows (layer sizes follow them).
+    pub fn with_windows(arch: Arch, int8: bool, seed: u64, windows: Windows) -> TestModel {
         let mut rng = Lcg(seed);
         let f = |v: Vec<f32>| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
-        let windows = Windows {
-            audio: 12,
-            phones: 5,
-            output: 3,
-        };
+        let (rows, kp, kv) = (
+            u32::from(windows.audio),
+            usize::from(windows.phones),
+            u32::from(windows.output),
+        );
         let bands = 40;
         let mean = f((0..bands).map(|b| -8.0 + 0.1 * b as f32).collect());
         let std = f((0..bands).map(|b| 2.0 + 0.01 * b as f32).collect());
@@ -138,7 +143,7 @@ impl TestModel {
         let mut text = Vec::new();
         let mut width = 0;
         if arch.uses_phones() {
-            let mut d = 5 * 41;
+            let mut d = kp * 41;
             for h in [16u32, 8] {
                 text.push((
                     d as u32,
@@ -153,13 +158,13 @@ impl TestModel {
         let mut speech = Vec::new();
         if arch.uses_audio() {
             conv.push((
-                12,
+                rows,
                 40,
                 4,
                 7,
                 4,
                 2,
-                Store::random(&mut rng, 12 * 7, 4, int8, true),
+                Store::random(&mut rng, rows as usize * 7, 4, int8, true),
             ));
             conv.push((
                 4,
@@ -173,7 +178,7 @@ impl TestModel {
             speech.push((36, 10, Store::random(&mut rng, 36, 10, int8, true)));
             width += 10;
         }
-        let out = 3 * K as u32;
+        let out = kv * K as u32;
         let output = (
             width as u32,
             out,
