@@ -107,11 +107,16 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         .and_then(Value::as_array)
         .is_some_and(|c| c.iter().all(|c| c["ok"].as_bool() == Some(true)));
 
+    let precision = match m.precision() {
+        speechface::model::Precision::Int8 => "int8",
+        speechface::model::Precision::F32 => "f32",
+    };
+    let int8 = precision == "int8";
     let mut t = String::new();
     let _ = writeln!(t, "# {} — `{}`\n", b.name, s.file_name);
     let _ = writeln!(
         t,
-        "A **{arch}** network of the **{}** preset, int8, for the speechface runtime. Trained on \
+        "A **{arch}** network of the **{}** preset, {precision}, for the speechface runtime. Trained on \
          **synthetic data** (the GRID-like corpus that `speechface corpus synth` makes), not on \
          GRID: its figures are figures on synthetic speech and faces.\n",
         b.preset
@@ -217,6 +222,9 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         fmt(num(s.run, &["best_val_mse"]), 4),
     );
     match s.convert.and_then(|c| num(c, &["calibration_frames"])) {
+        _ if !int8 => {
+            let _ = writeln!(t, "- Converted with `speechface convert --quant f32`.\n");
+        }
         Some(n) => {
             let _ = writeln!(
                 t,
@@ -236,14 +244,15 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
     );
     let _ = writeln!(
         t,
-        "| | float model (burn) | this file (runtime int8) |\n|---|---|---|"
+        "| | float model (burn) | this file (runtime {precision}) |\n|---|---|---|"
     );
+    let this = if int8 { &pi } else { &pf };
     let _ = writeln!(t, "| PCA-space MSE (px²) | {} | |", fmt(f(&["pca_mse"]), 3));
     let _ = writeln!(
         t,
         "| shape-space MSE per landmark (px², 150 px frame) | {} | {} |",
         fmt(f(&["shape_mse"]), 4),
-        fmt(num(&pi, &["shape_mse"]), 4)
+        fmt(num(this, &["shape_mse"]), 4)
     );
     let _ = writeln!(
         t,
@@ -270,7 +279,12 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         t,
         "| path | PCA max abs error | landmark max px | landmark mean px |\n|---|---|---|---|"
     );
-    for (name, r) in [("runtime f32", &pf), ("runtime int8", &pi)] {
+    let paths: &[(&str, &Value)] = if int8 {
+        &[("runtime f32", &pf), ("runtime int8", &pi)]
+    } else {
+        &[("runtime f32", &pf)]
+    };
+    for &(name, r) in paths {
         let _ = writeln!(
             t,
             "| {name} | {:.3e} | {:.4} | {:.5} |",

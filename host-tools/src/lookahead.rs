@@ -57,8 +57,11 @@ fn synthetic(path: &Path) -> Result<(f64, f64), Error> {
         path: path.to_owned(),
         source,
     })?;
-    let v: serde_json::Value = serde_json::from_str(&text)
-        .map_err(|e| bad(format!("not JSON ({e}): pass the REPORT.json of `speechface eval`")))?;
+    let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        bad(format!(
+            "not JSON ({e}): pass the REPORT.json of `speechface eval`"
+        ))
+    })?;
     let f = &v["rows"][0]["figures"];
     match (f["pca_mse"].as_f64(), f["shape_mse"].as_f64()) {
         (Some(p), Some(s)) => Ok((p, s)),
@@ -71,7 +74,11 @@ fn synthetic(path: &Path) -> Result<(f64, f64), Error> {
 
 /// Measures each of `models` on the clips in `dirs`; `synthetic[i]`, where given, is the
 /// `speechface eval` report of `models[i]`'s run.
-pub fn curve(models: &[PathBuf], dirs: &[PathBuf], synthetic_reports: &[PathBuf]) -> Result<Curve, Error> {
+pub fn curve(
+    models: &[PathBuf],
+    dirs: &[PathBuf],
+    synthetic_reports: &[PathBuf],
+) -> Result<Curve, Error> {
     if !synthetic_reports.is_empty() && synthetic_reports.len() != models.len() {
         return Err(Error::Output {
             path: synthetic_reports[0].clone(),
@@ -186,7 +193,10 @@ pub fn run(
         &[
             ("p/b/m closed", series(|p| p.pbm_closed.value)),
             ("pauses closed", series(|p| p.pauses_closed.value)),
-            ("viseme class agreement", series(|p| p.class_agreement.value)),
+            (
+                "viseme class agreement",
+                series(|p| p.class_agreement.value),
+            ),
             ("AUC open vowel > p/b/m", series(|p| p.auc.value)),
         ],
         &series(|p| p.synthetic_shape_mse),

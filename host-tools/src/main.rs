@@ -362,6 +362,11 @@ enum CorpusCommand {
         /// in many words and places, for models meant for real speech), or half of each.
         #[arg(long, value_enum, default_value_t = SynthText::Grid)]
         text: SynthText,
+        /// How the faces' lips rest in pauses: `relaxed` (the phones around a short pause hold
+        /// them apart; what the shipped models learned) or `closed` (they come together, as the
+        /// real-speech benchmark expects of pauses of 150 ms or more).
+        #[arg(long, value_enum, default_value_t = RestArg::Relaxed)]
+        rest: RestArg,
         /// Seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
@@ -383,6 +388,11 @@ enum CorpusCommand {
         /// Seed of the faces.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// How the faces' lips rest in pauses: `relaxed` (the phones around a short pause hold
+        /// them apart; what the shipped models learned) or `closed` (they come together, as the
+        /// real-speech benchmark expects of pauses of 150 ms or more).
+        #[arg(long, value_enum, default_value_t = RestArg::Relaxed)]
+        rest: RestArg,
     },
     /// Fit the shape model (GPA + PCA) and compute training features of an imported corpus:
     /// writes PREPARED/pipeline.json and PREPARED/data.bin.
@@ -437,6 +447,21 @@ enum CorpusCommand {
 enum SynthPreset {
     Grid,
     Savee,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum RestArg {
+    Relaxed,
+    Closed,
+}
+
+impl From<RestArg> for speechface_host::synth::Rest {
+    fn from(r: RestArg) -> Self {
+        match r {
+            RestArg::Relaxed => speechface_host::synth::Rest::Relaxed,
+            RestArg::Closed => speechface_host::synth::Rest::Closed,
+        }
+    }
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -934,8 +959,18 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             }
             Ok(())
         }
-        CorpusCommand::Faces { clips, out, seed } => {
-            let r = speechface_host::synth::recordings::faces_for_recordings(&clips, &out, seed)?;
+        CorpusCommand::Faces {
+            clips,
+            out,
+            seed,
+            rest,
+        } => {
+            let r = speechface_host::synth::recordings::faces_for_recordings(
+                &clips,
+                &out,
+                seed,
+                rest.into(),
+            )?;
             println!(
                 "wrote {} recordings ({:.1} min) of {} speakers with articulatory faces into {}",
                 r.utterances,
@@ -958,6 +993,7 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
             speakers,
             sentences,
             text,
+            rest,
             seed,
             jobs,
         } => {
@@ -979,6 +1015,7 @@ fn corpus(command: CorpusCommand) -> Result<(), Box<dyn std::error::Error>> {
                     SynthText::Varied => speechface_host::synth::Text::Varied,
                     SynthText::Mixed => speechface_host::synth::Text::Mixed,
                 },
+                rest: rest.into(),
                 seed,
                 jobs,
                 progress: true,

@@ -400,8 +400,8 @@ pub fn lookahead_curve(
 ) -> Result<(), PlotError> {
     fonts();
     let e = err(path);
-    let root = BitMapBackend::new(path, (900, if mse.is_empty() { 450 } else { 750 }))
-        .into_drawing_area();
+    let root =
+        BitMapBackend::new(path, (900, if mse.is_empty() { 450 } else { 750 })).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(x.to_string()))?;
     let all = figures.iter().flat_map(|f| f.1.iter()).chain(mse);
     let x_hi = all.map(|p| p.0).fold(0.0f64, f64::max).max(10.0) * 1.05;
@@ -427,7 +427,10 @@ pub fn lookahead_curve(
     let colours = [RED, BLACK, BLUE, GREEN];
     for ((name, points), colour) in figures.iter().zip(colours) {
         chart
-            .draw_series(LineSeries::new(points.iter().copied(), colour.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                points.iter().copied(),
+                colour.stroke_width(2),
+            ))
             .map_err(|x| e(x.to_string()))?
             .label(*name)
             .legend(move |(x, y)| {
@@ -463,7 +466,10 @@ pub fn lookahead_curve(
             .draw()
             .map_err(|x| e(x.to_string()))?;
         chart
-            .draw_series(LineSeries::new(mse.iter().copied(), MAGENTA.stroke_width(2)))
+            .draw_series(LineSeries::new(
+                mse.iter().copied(),
+                MAGENTA.stroke_width(2),
+            ))
             .map_err(|x| e(x.to_string()))?;
         chart
             .draw_series(mse.iter().map(|&p| Circle::new(p, 4, MAGENTA.filled())))

@@ -176,9 +176,8 @@ impl Windows {
     /// The runtime's form (`u16` lengths, futures explicit).
     pub fn to_runtime(&self, ratio: usize) -> Result<speechface::model::Windows, String> {
         let f = self.futures(ratio);
-        let u = |x: usize, what: &str| {
-            u16::try_from(x).map_err(|_| format!("{what} {x} is too long"))
-        };
+        let u =
+            |x: usize, what: &str| u16::try_from(x).map_err(|_| format!("{what} {x} is too long"));
         Ok(speechface::model::Windows {
             audio: u(self.audio, "audio window")?,
             phones: u(self.phones, "phone window")?,
@@ -1017,7 +1016,11 @@ mod tests {
             })
         );
         let (a, b) = (live.pasts(4), w.pasts(4));
-        assert_eq!((a.audio, a.phones), (b.audio, b.phones), "the inputs' pasts are kept");
+        assert_eq!(
+            (a.audio, a.phones),
+            (b.audio, b.phones),
+            "the inputs' pasts are kept"
+        );
         assert_eq!(a.output, 0, "the output window lies after its centre");
         assert_eq!(live.lookahead_ms(4, hop, over), 57.5);
         assert!(live.check(4).is_ok());
@@ -1037,7 +1040,11 @@ mod tests {
             phones: 0,
             output: 0,
         });
-        assert!(bad.check(4).unwrap_err().contains("shorter than the window"));
+        assert!(
+            bad.check(4)
+                .unwrap_err()
+                .contains("shorter than the window")
+        );
     }
 
     #[test]
@@ -1051,10 +1058,7 @@ mod tests {
     #[test]
     fn windows_parse_from_the_command_line_form() {
         let w: Windows = "28,11,5".parse().unwrap();
-        assert_eq!(
-            w,
-            Windows::centred(28, 11, 5)
-        );
+        assert_eq!(w, Windows::centred(28, 11, 5));
         assert_eq!("28, 11, 1".parse::<Windows>().unwrap().output, 1);
         assert!(
             "28,11"
@@ -1094,21 +1098,11 @@ mod tests {
             (sp.train, sp.val),
             (vec!["s1".to_string()], vec!["s2".to_string()])
         );
+        assert!(Windows::centred(28, 11, 5).check(4).is_ok());
         assert!(
-            Windows::centred(28, 11, 5)
-            .check(4)
-            .is_ok()
-        );
-        assert!(
-            Windows::centred(24, 11, 5)
-            .check(4)
-            .is_err(),
+            Windows::centred(24, 11, 5).check(4).is_err(),
             "6 video frames: even"
         );
-        assert!(
-            Windows::centred(30, 7, 4)
-            .check(2)
-            .is_err()
-        );
+        assert!(Windows::centred(30, 7, 4).check(2).is_err());
     }
 }

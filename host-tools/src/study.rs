@@ -108,6 +108,7 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
                     speakers,
                     sentences,
                     text: crate::synth::Text::Grid,
+                    rest: crate::synth::Rest::Relaxed,
                     seed: opts.seed,
                     jobs: 2,
                     progress: opts.progress,

@@ -493,14 +493,16 @@ fn the_mp4_goes_through_ffmpeg_with_the_audio() {
 
 #[test]
 fn the_shipped_models_match_their_cards() {
-    for (name, arch) in [
-        ("tiny-multimodal", Arch::Multimodal),
-        ("tiny-audio", Arch::Speech),
+    // The audio models are f32: at int8 they pass parity's 0.5 px bound on some frames.
+    for (name, arch, precision) in [
+        ("tiny-multimodal", Arch::Multimodal, Precision::Int8),
+        ("tiny-audio", Arch::Speech, Precision::F32),
+        ("tiny-audio-live", Arch::Speech, Precision::F32),
     ] {
         let bytes = std::fs::read(model_path(&format!("{name}.sfm"))).unwrap();
         let m = Model::from_bytes(&bytes).unwrap();
         assert_eq!(m.arch(), arch);
-        assert_eq!(m.precision(), Precision::Int8);
+        assert_eq!(m.precision(), precision);
         assert_eq!(m.blob().preset, "tiny");
         assert_eq!(
             m.mfsc_config().sample_rate,

@@ -155,7 +155,11 @@ fn live_windows_train_convert_and_stream_as_the_batch() {
     let d = m.dims();
     assert_eq!((d.audio_future, d.phone_future, d.output_future), (5, 1, 4));
     let req = speechface::animator::Animator::<1024>::requirements(&m);
-    assert!((req.lookahead_ms - 57.5).abs() < 0.1, "{}", req.lookahead_ms);
+    assert!(
+        (req.lookahead_ms - 57.5).abs() < 0.1,
+        "{}",
+        req.lookahead_ms
+    );
     let samples = parity::samples_of(&p);
     let report = parity::compare("int8", &m, &reference, &p, &samples, true).unwrap();
     assert!(report.passed(), "{report}");

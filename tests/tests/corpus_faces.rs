@@ -5,6 +5,7 @@ use speechface::landmarks::{INNER_LIP_BOTTOM, INNER_LIP_TOP};
 use speechface_host::corpus::Manifest;
 use speechface_host::corpus::import::{Format, ImportOptions, import};
 use speechface_host::labels;
+use speechface_host::synth::Rest;
 use speechface_host::synth::recordings::faces_for_recordings;
 use speechface_tests::data;
 use speechface_tests::fixtures::tempdir;
@@ -12,7 +13,7 @@ use speechface_tests::fixtures::tempdir;
 #[test]
 fn recordings_get_faces_that_follow_their_phones_and_import() {
     let raw = tempdir("faces-raw");
-    let r = faces_for_recordings(&[data("realspeech")], &raw, 1).unwrap();
+    let r = faces_for_recordings(&[data("realspeech")], &raw, 1, Rest::Relaxed).unwrap();
     assert_eq!(r.utterances, 14);
     assert_eq!(
         r.speakers.len(),
@@ -21,7 +22,7 @@ fn recordings_get_faces_that_follow_their_phones_and_import() {
     );
     assert!((r.seconds - 73.9).abs() < 0.1, "{}", r.seconds);
     // A second folder comes after the speakers already there.
-    let again = faces_for_recordings(&[data("realspeech")], &raw, 1).unwrap();
+    let again = faces_for_recordings(&[data("realspeech")], &raw, 1, Rest::Relaxed).unwrap();
     assert_eq!(again.speakers.keys().collect::<Vec<_>>(), ["s2"]);
 
     let corpus = tempdir("faces-corpus");

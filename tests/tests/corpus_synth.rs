@@ -21,6 +21,7 @@ fn opts(preset: Preset, speakers: usize, sentences: usize, seed: u64) -> SynthOp
         speakers,
         sentences,
         text: Text::Grid,
+        rest: speechface_host::synth::Rest::Relaxed,
         seed,
         jobs: 2,
         progress: false,
@@ -170,6 +171,71 @@ fn grid_preset_imports_and_prepares() {
     };
     assert!(lowest(&prepared) < -22.9, "{}", lowest(&prepared));
     assert!(lowest(&augmented) > -21.0, "{}", lowest(&augmented));
+}
+
+#[test]
+fn varied_text_imports_with_its_own_words_and_many_bilabial_contexts() {
+    // Festival (speakers 1-2) and Flite (speaker 9 onwards are Flite voices; 9 speakers would be
+    // slow, so two Festival voices here) say varied sentences; the importer reads their words.
+    let raw = tempdir("synth-varied");
+    let mut o = opts(Preset::Grid, 2, 6, 5);
+    o.text = Text::Varied;
+    let r = synth(&raw, &o).unwrap();
+    assert_eq!((r.utterances, r.text), (12, Text::Varied));
+    let report = std::fs::read_to_string(raw.join("synth.json")).unwrap();
+    assert!(report.contains("\"text\": \"varied\""), "{report}");
+    let corpus = tempdir("synth-varied-corpus");
+    let m = import(
+        &raw,
+        Format::Grid,
+        &ImportOptions::new(Format::Grid),
+        &corpus,
+    )
+    .unwrap();
+    assert_eq!(m.report.utterances, 12);
+    assert!(m.report.skipped.is_empty(), "{:?}", m.report.skipped);
+    let mut bilabial_words = std::collections::BTreeSet::new();
+    for u in &m.utterances {
+        let name = u.id.rsplit('_').next().unwrap();
+        assert!(
+            name.len() == 5 && name.starts_with('t') && name[1..].parse::<u32>().is_ok(),
+            "varied utterances are named t0000…: {}",
+            u.id
+        );
+        let t = u.transcript.as_deref().unwrap();
+        let words: Vec<&str> = t.split(' ').collect();
+        assert!(words.len() >= 6, "{t}");
+        assert!(
+            !["bin", "lay", "place", "set"].contains(&words[0]),
+            "not GRID's grammar: {t}"
+        );
+        bilabial_words.extend(
+            words
+                .iter()
+                .filter(|w| w.contains(['p', 'b', 'm']))
+                .map(|w| (*w).to_owned()),
+        );
+        let phones: Vec<&str> = u.phones.iter().map(|p| p.2.as_str()).collect();
+        assert_eq!(phones.first(), Some(&"sil"));
+    }
+    assert!(
+        bilabial_words.len() >= 12,
+        "12 sentences hold p, b or m in many words: {bilabial_words:?}"
+    );
+    // Mixed: even utterances GRID's, odd ones varied.
+    let raw = tempdir("synth-mixed");
+    let mut o = opts(Preset::Grid, 1, 4, 5);
+    o.text = Text::Mixed;
+    synth(&raw, &o).unwrap();
+    let names: Vec<String> = std::fs::read_dir(raw.join("audio/s1"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        names.iter().filter(|n| n.starts_with('t')).count(),
+        2,
+        "{names:?}"
+    );
 }
 
 #[test]

@@ -1,6 +1,9 @@
 //! `speechface eval-speech` on the bundled real clips (14 in `realspeech/`, CMU ARCTIC a0007 and
 //! a0009) with the shipped models.
 //!
+//! The audio-only models' figures (2026-12-18) are from the same benchmark with
+//! `SF_AUDIO_MODEL=tiny-audio.sfm` and `tiny-audio-live.sfm`.
+//!
 //! The pinned figures are those the project's real-speech benchmark
 //! (`../shared/tools/lipsync_bench/bench.py --tools sf_audio,sf_mm`, `CLIPS_DIR=tests/data/realspeech`,
 //! `ARCTIC=tests/data`, 2026-12-15) printed for the same models on the same clips: the command
@@ -77,13 +80,15 @@ fn audio_only_and_multimodal_figures_are_the_benchmarks() {
             assert!(dir.join(file).is_file(), "{file}");
         }
     }
-    // The benchmark's figures (k of n as it prints them).
+    // The benchmark's figures (k of n as it prints them; for tiny-audio.sfm as shipped
+    // 2026-12-18, varied-text corpus).
     let p = &audio.pooled;
-    assert_eq!(value(p.pbm_closed.value), 2.0 / 56.0);
-    assert_eq!(value(p.pauses_closed.value), 15.0 / 31.0);
-    assert_eq!(value(p.class_agreement.value), 129.0 / 278.0);
-    assert!((value(p.auc.value) - 0.80).abs() < 0.005);
-    assert_eq!(audio.best_lag_median_ms, Some(10.0));
+    assert_eq!(value(p.pbm_closed.value), 24.0 / 56.0);
+    assert_eq!(value(p.pauses_closed.value), 24.0 / 31.0);
+    assert_eq!(value(p.class_agreement.value), 149.0 / 278.0);
+    assert!((value(p.auc.value) - 0.88).abs() < 0.005);
+    assert_eq!(audio.best_lag_median_ms, Some(-20.0));
+    assert_eq!(audio.lookahead_ms, 127.5);
     let p = &mm.pooled;
     assert_eq!(value(p.pbm_closed.value), 43.0 / 56.0);
     assert_eq!(value(p.pauses_closed.value), 12.0 / 31.0);
@@ -92,11 +97,80 @@ fn audio_only_and_multimodal_figures_are_the_benchmarks() {
     assert_eq!(mm.best_lag_median_ms, Some(-30.0));
     // The landmark visemes beat answering "open" every time (157 of 278) given the true phones.
     assert!(value(mm.pooled.class_agreement.value) > 157.0 / 278.0);
-    // Given the true phones, the lips close where the audio-only model leaves them open.
-    assert!(value(mm.pooled.pbm_closed.value) > value(audio.pooled.pbm_closed.value) + 0.5);
+    // Given the true phones, the lips close at more bilabials than from the audio alone.
+    assert!(value(mm.pooled.pbm_closed.value) > value(audio.pooled.pbm_closed.value) + 0.2);
     let md = std::fs::read_to_string(out.join("audio/report.md")).unwrap();
     assert!(
         md.contains("**pooled**") && md.contains("arctic_a0009"),
         "{md}"
+    );
+}
+
+#[test]
+fn the_live_model_waits_at_most_60_ms_and_gives_the_benchmarks_figures() {
+    let out = tempdir("eval-speech-live");
+    let live = speech_eval::run(&model("tiny-audio-live.sfm"), &clips(), &out, false).unwrap();
+    assert!(!live.reads_phones);
+    assert_eq!(live.lookahead_ms, 57.5);
+    assert_eq!(counts(&live.pooled), [56, 31, 278]);
+    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18.
+    let p = &live.pooled;
+    assert_eq!(value(p.pbm_closed.value), 18.0 / 56.0);
+    assert_eq!(value(p.pauses_closed.value), 28.0 / 31.0);
+    assert_eq!(value(p.class_agreement.value), 160.0 / 278.0);
+    assert!((value(p.auc.value) - 0.82).abs() < 0.005);
+    assert_eq!(live.best_lag_median_ms, Some(-10.0));
+}
+
+#[test]
+fn the_lookahead_curve_orders_models_by_their_lookahead() {
+    let out = tempdir("lookahead-curve");
+    // A synthetic report as `speechface eval` writes it, one per model.
+    let report = |name: &str, pca: f64, shape: f64| {
+        let p = out.join(format!("{name}.json"));
+        std::fs::create_dir_all(&out).unwrap();
+        std::fs::write(
+            &p,
+            format!(r#"{{"rows": [{{"figures": {{"pca_mse": {pca}, "shape_mse": {shape}}}}}]}}"#),
+        )
+        .unwrap();
+        p
+    };
+    let models = [model("tiny-multimodal.sfm"), model("tiny-audio.sfm")];
+    let synthetic = [report("mm", 2.0, 0.8), report("audio", 2.4, 0.9)];
+    let curve =
+        speechface_host::lookahead::run(&models, &clips(), &synthetic, &out.join("c")).unwrap();
+    // Sorted by the lookahead the animator waits for: the audio model's centred 28,11,1 windows
+    // (127.5 ms) before the multimodal one's (287.5 ms, its windows reach further).
+    let ms: Vec<f64> = curve.points.iter().map(|p| p.lookahead_ms).collect();
+    assert_eq!(ms, [127.5, 287.5]);
+    assert_eq!(curve.points[0].synthetic_pca_mse, Some(2.4));
+    assert_eq!(curve.points[1].synthetic_shape_mse, Some(0.8));
+    // Each point is eval-speech's pooled figure for that model.
+    let audio = speech_eval::run(&models[1], &clips(), &out.join("audio"), false).unwrap();
+    assert_eq!(curve.points[0].pbm_closed, audio.pooled.pbm_closed);
+    assert_eq!(curve.points[0].auc, audio.pooled.auc);
+    assert_eq!((curve.clips, curve.seconds.round()), (16, 81.0));
+    for f in ["curve.json", "curve.md", "curve.png"] {
+        assert!(out.join("c").join(f).is_file(), "{f}");
+    }
+    assert!(
+        curve.markdown().contains("| 127.5 |"),
+        "{}",
+        curve.markdown()
+    );
+    // One synthetic report per model, or none; a file that is not `eval`'s is named.
+    let e = speechface_host::lookahead::curve(&models, &clips(), &synthetic[..1])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("1 synthetic reports for 2 models"), "{e}");
+    let bad = out.join("bad.json");
+    std::fs::write(&bad, "{}").unwrap();
+    let e = speechface_host::lookahead::curve(&models[..1], &clips(), &[bad])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("bad.json") && e.contains("speechface eval"),
+        "{e}"
     );
 }

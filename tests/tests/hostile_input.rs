@@ -422,7 +422,11 @@ fn mutated_shipped_models_load_or_refuse_and_what_loads_animates_finitely() {
     };
     let audio = &audio[..8000];
     let mut rng = Lcg(1);
-    for name in ["tiny-audio.sfm", "tiny-multimodal.sfm"] {
+    for name in [
+        "tiny-audio.sfm",
+        "tiny-audio-live.sfm",
+        "tiny-multimodal.sfm",
+    ] {
         let good = std::fs::read(
             Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("../models")

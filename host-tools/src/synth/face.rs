@@ -216,9 +216,45 @@ pub fn viseme(p: Phone) -> Viseme {
         "t" | "d" | "n" => v(0.3, 0.1, 1.0, 18.0),
         "k" | "g" | "ng" => v(0.35, 0.0, 0.8, 18.0),
         "hh" => v(0.45, 0.0, 0.3, 18.0),
-        // Rest.
+        // Rest (relaxed; see [`Rest`]).
         "sp" => v(0.05, 0.0, 1.0, 10.0),
         _ => v(0.02, 0.0, 1.0, 8.0), // sil
+    }
+}
+
+/// How the lips rest in pauses (`sil`, `sp`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Rest {
+    /// The rest position pulls weakly ([`viseme`]'s `sil`: dominance 1): in a pause shorter
+    /// than about half a second the lips stay apart, held by the phones around it. What every
+    /// corpus before 2026-12-18 and the shipped models were made with.
+    #[default]
+    Relaxed,
+    /// The lips come together in a pause and stay (dominance 30, `sp` 6), as the real-speech
+    /// benchmark expects of a pause of 150 ms or more; the pull is sharp (50/s), so only the
+    /// first and last tens of ms of the phones beside a pause move from and towards it.
+    Closed,
+}
+
+impl Rest {
+    /// A phone's viseme under this rest ([`viseme`] for everything but the pauses).
+    pub fn viseme(self, p: Phone) -> Viseme {
+        match (self, p.name()) {
+            (Rest::Closed, "sp") => Viseme {
+                open: 0.02,
+                width: 0.0,
+                dominance: 6.0,
+                sharpness: 50.0,
+            },
+            (Rest::Closed, "sil") => Viseme {
+                open: 0.0,
+                width: 0.0,
+                dominance: 30.0,
+                sharpness: 50.0,
+            },
+            _ => viseme(p),
+        }
     }
 }
 
@@ -287,7 +323,10 @@ pub struct Expression {
 /// A phone segment's dominance at time `t`: full (`α`) within the segment, decaying as
 /// `α·exp(−θ·d)` with the distance `d` from its nearer edge.
 pub fn dominance(seg: &PhoneSegment, t: f64) -> f64 {
-    let v = viseme(seg.phone);
+    dominance_of(viseme(seg.phone), seg, t)
+}
+
+fn dominance_of(v: Viseme, seg: &PhoneSegment, t: f64) -> f64 {
     let c = 0.5 * (seg.start + seg.end);
     let dist = ((t - c).abs() - 0.5 * (seg.end - seg.start)).max(0.0);
     v.dominance * (-v.sharpness * dist).exp()
@@ -295,10 +334,15 @@ pub fn dominance(seg: &PhoneSegment, t: f64) -> f64 {
 
 /// The articulatory trajectory (opening, width) at time `t` from the phones.
 pub fn articulate(phones: &[PhoneSegment], t: f64) -> (f64, f64) {
+    articulate_with(phones, t, Rest::Relaxed)
+}
+
+/// [`articulate`] with the pauses' [`Rest`].
+pub fn articulate_with(phones: &[PhoneSegment], t: f64, rest: Rest) -> (f64, f64) {
     let (mut so, mut sw, mut sd) = (0.0, 0.0, 0.0);
     for seg in phones {
-        let v = viseme(seg.phone);
-        let d = dominance(seg, t);
+        let v = rest.viseme(seg.phone);
+        let d = dominance_of(v, seg, t);
         so += d * v.open;
         sw += d * v.width;
         sd += d;
@@ -411,6 +455,45 @@ pub fn to_pixels(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn closed_rest_closes_the_lips_in_a_pause_and_leaves_the_vowels() {
+        let seg = |start, end, p| PhoneSegment {
+            start,
+            end,
+            phone: Phone::parse(p).unwrap(),
+        };
+        // "ah", a 200 ms pause, "ae": the pause's middle and the vowels' middles.
+        let phones = [
+            seg(0.0, 0.2, "ah"),
+            seg(0.2, 0.4, "sil"),
+            seg(0.4, 0.6, "ae"),
+        ];
+        let open = |t, rest| articulate_with(&phones, t, rest).0;
+        assert!(
+            open(0.3, Rest::Relaxed) > 0.25,
+            "{}",
+            open(0.3, Rest::Relaxed)
+        );
+        assert!(
+            open(0.3, Rest::Closed) < 0.04,
+            "{}",
+            open(0.3, Rest::Closed)
+        );
+        // The vowels keep (a little more of: the sharp pull leaks less) their opening, below
+        // their targets (ah 0.6, ae 0.85).
+        for (t, target) in [(0.1, 0.6), (0.5, 0.85)] {
+            let (r, c) = (open(t, Rest::Relaxed), open(t, Rest::Closed));
+            assert!(
+                c >= r && c < target,
+                "vowel at {t}: {r} relaxed, {c} closed"
+            );
+        }
+        assert_eq!(
+            articulate(&phones, 0.3),
+            articulate_with(&phones, 0.3, Rest::Relaxed)
+        );
+    }
 
     #[test]
     fn anchor_from_the_real_track_opens_downwards_and_widens_sideways() {

@@ -34,6 +34,7 @@ use crate::corpus::Emotion;
 use crate::labels::{self, PhoneSegment};
 use crate::landmarks;
 use crate::wav;
+pub use face::Rest;
 use face::{Anchor, Expression, Identity};
 use rng::Rng;
 pub use text::{Sentence, Text};
@@ -69,6 +70,8 @@ pub struct SynthOptions {
     pub sentences: usize,
     /// What they say.
     pub text: Text,
+    /// How the faces' lips rest in pauses.
+    pub rest: face::Rest,
     /// Seed.
     pub seed: u64,
     /// Festival processes at once.
@@ -392,6 +395,8 @@ pub struct SynthReport {
     pub seed: u64,
     /// What the speakers said.
     pub text: Text,
+    /// How the faces' lips rested in pauses.
+    pub rest: face::Rest,
     /// Utterances written.
     pub utterances: usize,
     /// Seconds of audio.
@@ -546,8 +551,15 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
                     let r = run(&tmp, batch).and_then(|()| {
                         let mut seconds = 0.0;
                         for p in batch {
-                            seconds +=
-                                finish_utterance(out, &tmp, p, &anchor, &ids[i], opts.preset)?;
+                            seconds += finish_utterance(
+                                out,
+                                &tmp,
+                                p,
+                                &anchor,
+                                &ids[i],
+                                opts.preset,
+                                opts.rest,
+                            )?;
                             bar.inc(1);
                         }
                         Ok(seconds)
@@ -569,6 +581,7 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
         preset: opts.preset,
         seed: opts.seed,
         text: opts.text,
+        rest: opts.rest,
         utterances: plans.len(),
         seconds,
         speakers,
@@ -622,11 +635,7 @@ fn run_festival(tmp: &Path, batch: &[&Plan]) -> Result<(), SynthError> {
                 "(set! int_lr_params '((target_f0_mean {f0:.2}) (target_f0_std {std:.2}) (model_f0_mean 170) (model_f0_std 34)))"
             );
         }
-        let _ = writeln!(
-            script,
-            "(set! utt (SynthText \"{}\"))",
-            p.sentence.text
-        );
+        let _ = writeln!(script, "(set! utt (SynthText \"{}\"))", p.sentence.text);
         let _ = writeln!(script, "(utt.wave.resample utt 16000)");
         let _ = writeln!(script, "(utt.save.wave utt \"{stem}.wav\" 'riff)");
         let _ = writeln!(script, "(utt.save.segs utt \"{stem}.segs\")");
@@ -765,7 +774,7 @@ fn read_word_ends(path: &Path) -> Result<Vec<(f64, String)>, SynthError> {
 
 /// The articulatory model's face for `frames` video frames at `fps` driven by `phones`, with the
 /// expression at each time from `expression`, a slow head pose and the simulated tracker's
-/// jitter (seeded by `seed`), in image pixels.
+/// jitter (seeded by `seed`), in image pixels; the lips rest in pauses as `rest` says.
 pub fn face_track(
     phones: &[PhoneSegment],
     frames: usize,
@@ -773,6 +782,7 @@ pub fn face_track(
     anchor: &Anchor,
     id: &Identity,
     seed: u64,
+    rest: face::Rest,
     expression: impl Fn(f64) -> Expression,
 ) -> Vec<Option<landmarks::Shape>> {
     let mut rng = Rng::new(seed);
@@ -781,7 +791,7 @@ pub fn face_track(
     (0..frames)
         .map(|f| {
             let t = (f as f64 + 0.5) / fps;
-            let (open, width) = face::articulate(phones, t);
+            let (open, width) = face::articulate_with(phones, t, rest);
             let v = face::face(anchor, id, open, width, &expression(t));
             let tau = std::f64::consts::TAU;
             let pose = [
@@ -804,6 +814,7 @@ fn finish_utterance(
     anchor: &Anchor,
     id: &Identity,
     preset: Preset,
+    rest: face::Rest,
 ) -> Result<f64, SynthError> {
     let stem = tmp_stem(tmp, p);
     let mut audio = wav::read(&stem.with_extension("wav"))?;
@@ -894,7 +905,7 @@ fn finish_utterance(
     // The face, frame by frame.
     let fps = preset.fps();
     let frames = (audio.seconds() * fps).ceil() as usize;
-    let track = face_track(&phones, frames, fps, anchor, id, p.seed, |t| {
+    let track = face_track(&phones, frames, fps, anchor, id, p.seed, rest, |t| {
         let i = p.intensity_at(t);
         let s = &p.style;
         Expression {

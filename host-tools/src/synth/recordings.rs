@@ -43,6 +43,7 @@ pub fn faces_for_recordings(
     dirs: &[PathBuf],
     out: &Path,
     seed: u64,
+    rest: super::face::Rest,
 ) -> Result<RecordingsReport, SynthError> {
     let anchor = Anchor::carphone();
     let mut next = first_free_speaker(out);
@@ -117,6 +118,7 @@ pub fn faces_for_recordings(
                 &anchor,
                 &id,
                 root.fork(report.utterances as u64).next_u64(),
+                rest,
                 |_| neutral,
             );
             landmarks::write_csv(&lm_path, &track).map_err(io(&lm_path))?;

@@ -160,21 +160,62 @@ const NOUNS: &[&str] = &[
     "boat", "bag", "book", "room", "home", "name", "family", "morning", "moment", "pepper",
     "hammer", "button", "piano", "tomato", "umbrella", "garden", "kitchen", "river", "letter",
     "doctor", "music", "picture", "puppy", "cup", "soup", "pipe", "rope", "tub", "web", "drum",
-    "farm", "storm", "bubble", "ribbon", "cabin", "movie", "phone", "office", "forest",
-    "village", "shadow", "season", "door", "house", "car", "city", "story", "water", "street",
-    "teacher", "child", "dog", "cat", "road", "light", "sky", "train", "chair", "glass", "cake",
-    "cloud", "sugar", "shoe", "judge", "cheese", "voice", "weather", "fire", "night", "key",
-    "ship", "boy", "toy", "thumb", "lamb", "comb", "plum", "problem", "blanket", "pumpkin",
-    "pillow", "bench", "jumper", "timber", "engine", "yard", "wheel", "fence", "thought",
-    "treasure", "garage", "question", "answer", "computer", "birthday", "bathtub", "shampoo",
+    "farm", "storm", "bubble", "ribbon", "cabin", "movie", "phone", "office", "forest", "village",
+    "shadow", "season", "door", "house", "car", "city", "story", "water", "street", "teacher",
+    "child", "dog", "cat", "road", "light", "sky", "train", "chair", "glass", "cake", "cloud",
+    "sugar", "shoe", "judge", "cheese", "voice", "weather", "fire", "night", "key", "ship", "boy",
+    "toy", "thumb", "lamb", "comb", "plum", "problem", "blanket", "pumpkin", "pillow", "bench",
+    "jumper", "timber", "engine", "yard", "wheel", "fence", "thought", "treasure", "garage",
+    "question", "answer", "computer", "birthday", "bathtub", "shampoo",
 ];
 
 const PLURALS: &[&str] = &[
-    "maps", "lamps", "apples", "papers", "bottles", "windows", "tables", "pockets", "rabbits",
-    "baskets", "bridges", "boats", "bags", "books", "rooms", "plums", "pipes", "ropes", "drums",
-    "ribbons", "movies", "phones", "doors", "houses", "cars", "stories", "streets", "dogs",
-    "cats", "chairs", "glasses", "cakes", "clouds", "shoes", "toys", "keys", "ships", "pumpkins",
-    "pillows", "benches", "wheels", "fences", "questions", "computers", "boxes", "members",
+    "maps",
+    "lamps",
+    "apples",
+    "papers",
+    "bottles",
+    "windows",
+    "tables",
+    "pockets",
+    "rabbits",
+    "baskets",
+    "bridges",
+    "boats",
+    "bags",
+    "books",
+    "rooms",
+    "plums",
+    "pipes",
+    "ropes",
+    "drums",
+    "ribbons",
+    "movies",
+    "phones",
+    "doors",
+    "houses",
+    "cars",
+    "stories",
+    "streets",
+    "dogs",
+    "cats",
+    "chairs",
+    "glasses",
+    "cakes",
+    "clouds",
+    "shoes",
+    "toys",
+    "keys",
+    "ships",
+    "pumpkins",
+    "pillows",
+    "benches",
+    "wheels",
+    "fences",
+    "questions",
+    "computers",
+    "boxes",
+    "members",
 ];
 
 const ADJECTIVES: &[&str] = &[
@@ -290,7 +331,17 @@ const ADVERBS_VARIED: &[&str] = &[
 ];
 
 const COUNTS: &[&str] = &[
-    "two", "three", "four", "five", "six", "seven", "nine", "ten", "twelve", "many", "some",
+    "two",
+    "three",
+    "four",
+    "five",
+    "six",
+    "seven",
+    "nine",
+    "ten",
+    "twelve",
+    "many",
+    "some",
     "most of the",
 ];
 
@@ -351,6 +402,10 @@ mod tests {
     fn mixed_alternates() {
         let mut rng = Rng::new(1);
         assert_eq!(Sentence::random(Text::Mixed, &mut rng, 0).words.len(), 6);
-        assert!(Sentence::random(Text::Mixed, &mut rng, 1).id.starts_with('t'));
+        assert!(
+            Sentence::random(Text::Mixed, &mut rng, 1)
+                .id
+                .starts_with('t')
+        );
     }
 }

@@ -175,7 +175,12 @@ pub fn encode(blob: &Blob<'_>, buf: &mut [u8]) -> Result<usize, Error> {
             phones: w.phones,
             output: w.output,
         });
-        (1u16, postcard::to_slice(&v1, payload).map_err(|_| too_small)?.len())
+        (
+            1u16,
+            postcard::to_slice(&v1, payload)
+                .map_err(|_| too_small)?
+                .len(),
+        )
     } else {
         (
             FORMAT_VERSION,
@@ -313,9 +318,11 @@ impl<'a> Model<'a> {
             return Err(Error::ModelChecksum { stored, computed });
         }
         let decode_error = |e| match e {
-            postcard::Error::DeserializeBadEnum | postcard::Error::SerdeDeCustom => Error::UnsupportedOperator {
-                what: "an unknown layer kind, activation or architecture, or more layers than this runtime holds",
-            },
+            postcard::Error::DeserializeBadEnum | postcard::Error::SerdeDeCustom => {
+                Error::UnsupportedOperator {
+                    what: "an unknown layer kind, activation or architecture, or more layers than this runtime holds",
+                }
+            }
             _ => Error::ModelCorrupt,
         };
         let version = u16::from_le_bytes([signed[4], signed[5]]);
@@ -375,8 +382,7 @@ impl<'a> Model<'a> {
         if w.audio == 0 || w.phones == 0 || w.output == 0 {
             return Err(inconsistent("windows: every length at least one frame"));
         }
-        if w.audio_future >= w.audio || w.phones_future >= w.phones || w.output_future >= w.output
-        {
+        if w.audio_future >= w.audio || w.phones_future >= w.phones || w.output_future >= w.output {
             return Err(inconsistent(
                 "windows: each future part shorter than its window",
             ));
@@ -844,7 +850,10 @@ mod tests {
         let m2 = Model::from_bytes(&v2).unwrap();
         assert_eq!(m2.blob().windows, live);
         let d2 = m2.dims();
-        assert_eq!((d2.audio_future, d2.phone_future, d2.output_future), (1, 0, 2));
+        assert_eq!(
+            (d2.audio_future, d2.phone_future, d2.output_future),
+            (1, 0, 2)
+        );
         // Version 2 needs no odd lengths: 10 audio frames (not r = 4 times an odd number), 4
         // phone frames, 2 output frames.
         let even = Windows {
@@ -864,7 +873,9 @@ mod tests {
             output: w.output,
         });
         let mut buf = std::vec![0u8; 1 << 16];
-        let n = postcard::to_slice(&blob, &mut buf[HEADER_LEN..]).unwrap().len();
+        let n = postcard::to_slice(&blob, &mut buf[HEADER_LEN..])
+            .unwrap()
+            .len();
         let crc = crc32(&buf[HEADER_LEN..HEADER_LEN + n]);
         buf[0..4].copy_from_slice(&MAGIC);
         buf[4..6].copy_from_slice(&1u16.to_le_bytes());
