@@ -416,12 +416,12 @@ pub fn lookahead_curve(
         .margin(15)
         .x_label_area_size(35)
         .y_label_area_size(50)
-        .build_cartesian_2d(0f64..x_hi, 0f64..1.05)
+        .build_cartesian_2d(0f64..x_hi, 0f64..1.35)
         .map_err(|x| e(x.to_string()))?;
     chart
         .configure_mesh()
         .x_desc("lookahead (ms)")
-        .y_desc("pooled figure")
+        .y_desc("pooled figure (legend above 1)")
         .draw()
         .map_err(|x| e(x.to_string()))?;
     let colours = [RED, BLACK, BLUE, GREEN];
@@ -442,7 +442,7 @@ pub fn lookahead_curve(
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
+        .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
