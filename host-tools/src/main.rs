@@ -363,7 +363,7 @@ enum CorpusCommand {
         #[arg(long, value_enum, default_value_t = SynthText::Grid)]
         text: SynthText,
         /// How the faces' lips rest in pauses: `relaxed` (the phones around a short pause hold
-        /// them apart; what the shipped models learned) or `closed` (they come together, as the
+        /// them apart; what the shipped multimodal model learned) or `closed` (they come together, as the
         /// real-speech benchmark expects of pauses of 150 ms or more).
         #[arg(long, value_enum, default_value_t = RestArg::Relaxed)]
         rest: RestArg,
@@ -389,7 +389,7 @@ enum CorpusCommand {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// How the faces' lips rest in pauses: `relaxed` (the phones around a short pause hold
-        /// them apart; what the shipped models learned) or `closed` (they come together, as the
+        /// them apart; what the shipped multimodal model learned) or `closed` (they come together, as the
         /// real-speech benchmark expects of pauses of 150 ms or more).
         #[arg(long, value_enum, default_value_t = RestArg::Relaxed)]
         rest: RestArg,

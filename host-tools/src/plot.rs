@@ -349,48 +349,6 @@ pub fn openness_tracks(
     Ok(())
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn png_size(path: &Path) -> (u32, u32) {
-        let b = std::fs::read(path).unwrap();
-        assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "a PNG file");
-        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
-        (be(16), be(20))
-    }
-
-    #[test]
-    fn loss_curves_and_shape_modes_are_drawn() {
-        let tmp = tempfile::tempdir().unwrap();
-        let dir = tmp.path();
-        let p = dir.join("loss.png");
-        loss_curve(&[(1, 10.0, 12.0), (2, 5.0, 7.0), (3, 3.0, 6.5)], "test", &p).unwrap();
-        assert_eq!(png_size(&p), (800, 500));
-        let mut mean = vec![0.0; crate::shape::DIM];
-        for (i, m) in mean.iter_mut().enumerate() {
-            *m = 20.0 + (i * 37 % 110) as f64;
-        }
-        let mut b1 = vec![0.0; crate::shape::DIM];
-        b1[1] = 1.0;
-        let model = ShapeModel {
-            mean,
-            basis: vec![b1],
-            variances: vec![4.0],
-            total_variance: 5.0,
-            target_fraction: 0.98,
-            components_needed: 1,
-            scale: 1.0,
-            offset: [0.0; 2],
-            aligned_mean: vec![0.0; crate::shape::DIM],
-        };
-        let p = dir.join("modes.png");
-        shape_modes(&model, &p).unwrap();
-        assert_eq!(png_size(&p), (900, 900));
-        assert!(shape_modes(&model, Path::new("/nonexistent/dir/x.png")).is_err());
-    }
-}
-
 /// Quality against lookahead: real-speech figures (0 to 1) above, the synthetic test
 /// shape-space MSE below (left out when `mse` is empty).
 pub fn lookahead_curve(
@@ -476,4 +434,46 @@ pub fn lookahead_curve(
             .map_err(|x| e(x.to_string()))?;
     }
     root.present().map_err(|x| e(x.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn png_size(path: &Path) -> (u32, u32) {
+        let b = std::fs::read(path).unwrap();
+        assert_eq!(&b[..8], b"\x89PNG\r\n\x1a\n", "a PNG file");
+        let be = |i: usize| u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
+        (be(16), be(20))
+    }
+
+    #[test]
+    fn loss_curves_and_shape_modes_are_drawn() {
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let p = dir.join("loss.png");
+        loss_curve(&[(1, 10.0, 12.0), (2, 5.0, 7.0), (3, 3.0, 6.5)], "test", &p).unwrap();
+        assert_eq!(png_size(&p), (800, 500));
+        let mut mean = vec![0.0; crate::shape::DIM];
+        for (i, m) in mean.iter_mut().enumerate() {
+            *m = 20.0 + (i * 37 % 110) as f64;
+        }
+        let mut b1 = vec![0.0; crate::shape::DIM];
+        b1[1] = 1.0;
+        let model = ShapeModel {
+            mean,
+            basis: vec![b1],
+            variances: vec![4.0],
+            total_variance: 5.0,
+            target_fraction: 0.98,
+            components_needed: 1,
+            scale: 1.0,
+            offset: [0.0; 2],
+            aligned_mean: vec![0.0; crate::shape::DIM],
+        };
+        let p = dir.join("modes.png");
+        shape_modes(&model, &p).unwrap();
+        assert_eq!(png_size(&p), (900, 900));
+        assert!(shape_modes(&model, Path::new("/nonexistent/dir/x.png")).is_err());
+    }
 }

@@ -117,7 +117,7 @@ impl Windows {
     ) -> Result<Windows, String> {
         let past = self.pasts(ratio);
         let room = if uses_audio { ms - overhang_ms } else { ms };
-        if !(room >= 0.0) || !ms.is_finite() {
+        if room.is_nan() || room < 0.0 || !ms.is_finite() {
             return Err(format!(
                 "a lookahead of {ms} ms is shorter than the analysis window's overhang past its                  frame ({overhang_ms} ms): ask for at least that"
             ));

@@ -772,6 +772,18 @@ fn read_word_ends(path: &Path) -> Result<Vec<(f64, String)>, SynthError> {
         .collect())
 }
 
+/// Whose face [`face_track`] draws: the real track it is anchored on, the speaker's identity,
+/// and how the lips rest in pauses.
+#[derive(Debug, Clone, Copy)]
+pub struct Speaker<'a> {
+    /// The anchor.
+    pub anchor: &'a Anchor,
+    /// The speaker's face.
+    pub id: &'a Identity,
+    /// Lips in pauses.
+    pub rest: face::Rest,
+}
+
 /// The articulatory model's face for `frames` video frames at `fps` driven by `phones`, with the
 /// expression at each time from `expression`, a slow head pose and the simulated tracker's
 /// jitter (seeded by `seed`), in image pixels; the lips rest in pauses as `rest` says.
@@ -779,12 +791,11 @@ pub fn face_track(
     phones: &[PhoneSegment],
     frames: usize,
     fps: f64,
-    anchor: &Anchor,
-    id: &Identity,
+    who: &Speaker<'_>,
     seed: u64,
-    rest: face::Rest,
     expression: impl Fn(f64) -> Expression,
 ) -> Vec<Option<landmarks::Shape>> {
+    let (anchor, id, rest) = (who.anchor, who.id, who.rest);
     let mut rng = Rng::new(seed);
     let pose_phase: [f64; 4] = std::array::from_fn(|_| rng.uniform(0.0, std::f64::consts::TAU));
     let tilt = rng.uniform(-0.05, 0.05);
@@ -905,7 +916,8 @@ fn finish_utterance(
     // The face, frame by frame.
     let fps = preset.fps();
     let frames = (audio.seconds() * fps).ceil() as usize;
-    let track = face_track(&phones, frames, fps, anchor, id, p.seed, rest, |t| {
+    let who = Speaker { anchor, id, rest };
+    let track = face_track(&phones, frames, fps, &who, p.seed, |t| {
         let i = p.intensity_at(t);
         let s = &p.style;
         Expression {

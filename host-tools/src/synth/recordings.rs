@@ -115,10 +115,12 @@ pub fn faces_for_recordings(
                 &phones,
                 frames,
                 FPS,
-                &anchor,
-                &id,
+                &super::Speaker {
+                    anchor: &anchor,
+                    id: &id,
+                    rest,
+                },
                 root.fork(report.utterances as u64).next_u64(),
-                rest,
                 |_| neutral,
             );
             landmarks::write_csv(&lm_path, &track).map_err(io(&lm_path))?;
