@@ -274,3 +274,13 @@ pub fn prepared_grid_with(name: &str, lookahead_ms: Option<f64>) -> PreparedGrid
         _root: root,
     }
 }
+
+/// burn's CPU random generator is process-wide: tests of one binary that seed it and draw from
+/// it (weight initialisation, dropout) take turns through this lock, as separate `speechface
+/// train` processes do; otherwise their draws interleave and the weights change from run to run.
+pub fn burn_rng_lock() -> std::sync::MutexGuard<'static, ()> {
+    static BURN_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    BURN_RNG
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}

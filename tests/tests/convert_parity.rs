@@ -13,6 +13,7 @@ use speechface_tests::fixtures::{self, tempdir};
 
 #[test]
 fn trained_models_convert_and_keep_parity_in_every_mode() {
+    let _one_at_a_time = fixtures::burn_rng_lock();
     let grid = fixtures::prepared_grid("parity");
     let (prep, src) = (&grid.prep, &grid.src);
     let p = Prepared::read(prep).unwrap();
@@ -120,6 +121,7 @@ fn trained_models_convert_and_keep_parity_in_every_mode() {
 /// numbers of the batch windows.
 #[test]
 fn live_windows_train_convert_and_stream_as_the_batch() {
+    let _one_at_a_time = fixtures::burn_rng_lock();
     let grid = fixtures::prepared_grid_with("parity-live", Some(60.0));
     let (prep, src) = (&grid.prep, &grid.src);
     let p = Prepared::read(prep).unwrap();

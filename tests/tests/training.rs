@@ -10,12 +10,8 @@ use speechface_host::train::model::Arch;
 use speechface_host::train::training::{DeviceChoice, TrainOptions, model_config, train};
 use speechface_tests::fixtures::{self, tempdir};
 
-/// burn's CPU random generator is process-wide: tests that seed it and draw from it (weight
-/// initialisation, dropout) take turns, as separate `speechface train` processes do.
-static BURN_RNG: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
 fn exclusive() -> std::sync::MutexGuard<'static, ()> {
-    BURN_RNG.lock().unwrap_or_else(|e| e.into_inner())
+    fixtures::burn_rng_lock()
 }
 
 #[test]
