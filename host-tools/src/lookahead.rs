@@ -1,7 +1,7 @@
 //! `lookahead-curve`: how good models with different lookaheads are, side by side.
 //!
 //! Each model (one per lookahead, e.g. from `corpus prepare --lookahead-ms L`) is measured on
-//! real clips with [`speech_eval`](crate::speech_eval)'s five figures and, where given, by the
+//! real clips with [`speech_eval`]'s five figures and, where given, by the
 //! synthetic test MSE `speechface eval` wrote for its run. The result is a table
 //! (`curve.md`), the numbers (`curve.json`) and a plot (`curve.png`), ordered by the lookahead
 //! each model's animator actually waits for.

@@ -9,7 +9,8 @@
 //!   Flite's four voices (awb, rms, slt, and kal at 8 kHz, upsampled), with their own phone
 //!   timings (`-psdur`) and speaking rate varied; beyond 12 the voices repeat with other
 //!   settings.
-//! - Faces come from the articulatory model in [`face`], anchored on a real talking face.
+//! - Faces come from the articulatory model in [`face`], anchored on a real talking face; in
+//!   pauses their lips rest as [`Rest`] says (`--rest relaxed|closed`).
 //! - The `savee` preset adds six emotions to neutral: each changes the voice (pitch level and
 //!   range, rate, loudness) and the face (mouth corners, width, opening, upper lip), with an
 //!   intensity that varies across utterances and, slowly, within them; the loudness follows the
@@ -786,7 +787,8 @@ pub struct Speaker<'a> {
 
 /// The articulatory model's face for `frames` video frames at `fps` driven by `phones`, with the
 /// expression at each time from `expression`, a slow head pose and the simulated tracker's
-/// jitter (seeded by `seed`), in image pixels; the lips rest in pauses as `rest` says.
+/// jitter (seeded by `seed`), in image pixels; `who` says whose face and how its lips rest in
+/// pauses.
 pub fn face_track(
     phones: &[PhoneSegment],
     frames: usize,
