@@ -11,6 +11,25 @@ use speechface_host::train::model::Arch as TrainArch;
 use speechface_host::train::training::{DeviceChoice, TrainOptions, train};
 use speechface_tests::fixtures::{self, tempdir};
 
+/// The small network trained `epochs` on the prepared fixture `prep`, in a temporary run folder.
+fn train_small(
+    prep: &std::path::Path,
+    name: &str,
+    arch: TrainArch,
+    epochs: usize,
+) -> fixtures::Scratch {
+    let run = tempdir(name);
+    let mut o = TrainOptions::new(arch, fixtures::small_sizes());
+    o.epochs = epochs;
+    o.patience = 1000;
+    o.batch = 16;
+    o.learning_rate = 3e-3;
+    o.seed = 9;
+    o.device = DeviceChoice::Flex;
+    train(prep, &run, &o, false, false).unwrap();
+    run
+}
+
 #[test]
 fn trained_models_convert_and_keep_parity_in_every_mode() {
     let _one_at_a_time = fixtures::burn_rng_lock();
@@ -22,15 +41,7 @@ fn trained_models_convert_and_keep_parity_in_every_mode() {
         (TrainArch::Speech, Arch::Speech),
         (TrainArch::Text, Arch::Text),
     ] {
-        let run = tempdir(&format!("parity-{}", arch.name()));
-        let mut o = TrainOptions::new(arch, fixtures::small_sizes());
-        o.epochs = 25;
-        o.patience = 1000;
-        o.batch = 16;
-        o.learning_rate = 3e-3;
-        o.seed = 9;
-        o.device = DeviceChoice::Flex;
-        train(prep, &run, &o, false, false).unwrap();
+        let run = train_small(prep, &format!("parity-{}", arch.name()), arch, 25);
 
         let reference = BurnReference::load(&run).unwrap();
         let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();
@@ -132,15 +143,7 @@ fn live_windows_train_convert_and_stream_as_the_batch() {
     // and 4 output frames after.
     assert_eq!((w.audio, w.phones, w.output), (21, 7, 5));
     assert_eq!((f.audio, f.phones, f.output), (5, 1, 4));
-    let run = tempdir("parity-live-run");
-    let mut o = TrainOptions::new(TrainArch::Speech, fixtures::small_sizes());
-    o.epochs = 10;
-    o.patience = 1000;
-    o.batch = 16;
-    o.learning_rate = 3e-3;
-    o.seed = 9;
-    o.device = DeviceChoice::Flex;
-    train(prep, &run, &o, false, false).unwrap();
+    let run = train_small(prep, "parity-live-run", TrainArch::Speech, 10);
     let reference = BurnReference::load(&run).unwrap();
     let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();
     let meta = Meta {
