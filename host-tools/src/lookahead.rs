@@ -169,19 +169,7 @@ pub fn run(
     out: &Path,
 ) -> Result<Curve, Error> {
     let c = curve(models, dirs, synthetic_reports)?;
-    let io = |path: &Path| {
-        let path = path.to_owned();
-        move |source| Error::Io { path, source }
-    };
-    std::fs::create_dir_all(out).map_err(io(out))?;
-    let json = out.join("curve.json");
-    let text = serde_json::to_string_pretty(&c).map_err(|e| Error::Output {
-        path: json.clone(),
-        message: e.to_string(),
-    })?;
-    std::fs::write(&json, text).map_err(io(&json))?;
-    let md = out.join("curve.md");
-    std::fs::write(&md, c.markdown()).map_err(io(&md))?;
+    speech_eval::write_json_and_markdown(out, "curve", &c, &c.markdown())?;
     let series = |f: fn(&Point) -> Option<f64>| -> Vec<(f64, f64)> {
         c.points
             .iter()

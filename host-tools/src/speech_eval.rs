@@ -486,6 +486,28 @@ pub fn evaluate(
     })
 }
 
+/// Creates `out` and writes `value` as `STEM.json` and `markdown` as `STEM.md` into it.
+pub(crate) fn write_json_and_markdown(
+    out: &Path,
+    stem: &str,
+    value: &impl Serialize,
+    markdown: &str,
+) -> Result<(), Error> {
+    let io = |path: &Path| {
+        let path = path.to_owned();
+        move |source| Error::Io { path, source }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let json = out.join(format!("{stem}.json"));
+    let text = serde_json::to_string_pretty(value).map_err(|e| Error::Output {
+        path: json.clone(),
+        message: e.to_string(),
+    })?;
+    std::fs::write(&json, text).map_err(io(&json))?;
+    let md = out.join(format!("{stem}.md"));
+    std::fs::write(&md, markdown).map_err(io(&md))
+}
+
 /// `eval-speech`: finds the clips in `dirs`, evaluates `model_path` on them and writes
 /// `report.json`, `report.md` and `openness.png` into `out`.
 pub fn run(
@@ -508,19 +530,7 @@ pub fn run(
         });
     }
     let report = evaluate(&bytes, model_path, &clips, progress)?;
-    let io = |path: &Path| {
-        let path = path.to_owned();
-        move |source| Error::Io { path, source }
-    };
-    std::fs::create_dir_all(out).map_err(io(out))?;
-    let json = out.join("report.json");
-    let text = serde_json::to_string_pretty(&report).map_err(|e| Error::Output {
-        path: json.clone(),
-        message: e.to_string(),
-    })?;
-    std::fs::write(&json, text).map_err(io(&json))?;
-    let md = out.join("report.md");
-    std::fs::write(&md, report.markdown()).map_err(io(&md))?;
+    write_json_and_markdown(out, "report", &report, &report.markdown())?;
     let tracks: Vec<crate::plot::OpennessTrack<'_>> = report
         .clips
         .iter()
