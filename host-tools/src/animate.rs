@@ -7,8 +7,10 @@
 //!
 //! Outputs in the output folder:
 //! - `landmarks.csv`: `frame,time,x0,y0,…,x35,y35`, time in seconds at the frame's centre;
-//! - `landmarks.json`: the same with the phone and PCA parameters of each frame, and the
-//!   model, input and timing;
+//! - `landmarks.json`: the same with the phone, PCA parameters and blendshape weights of each
+//!   frame, and the model, input and timing;
+//! - `blendshapes.csv`: `frame,time,jawOpen,…,mouthUpperUpRight`, the ARKit mouth and jaw
+//!   weights in `[0, 1]` ([`speechface::blendshapes`], computed by the runtime);
 //! - `animation.gif` (and `animation.mp4` with the audio, where `ffmpeg` is installed): the
 //!   lower face as outlines, with the time, phone and viseme;
 //! - `pca.png`: the PCA parameters and the inner-lip gap over time, phones marked;
@@ -96,6 +98,8 @@ pub struct Outputs {
     pub csv: PathBuf,
     /// `landmarks.json`.
     pub json: PathBuf,
+    /// `blendshapes.csv`.
+    pub blendshapes: PathBuf,
     /// `pca.png`.
     pub plot: PathBuf,
     /// `animation.gif`, unless `no_video`.
@@ -119,6 +123,21 @@ struct JsonFrame<'a> {
     phone: &'a str,
     pca: &'a [f32],
     landmarks: &'a [[f32; 2]],
+    blendshapes: Named<'a>,
+}
+
+/// Blendshape weights as a JSON object keyed by their ARKit names, in their order.
+struct Named<'a>(&'a [f32; speechface::blendshapes::COUNT]);
+
+impl Serialize for Named<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap as _;
+        let mut m = s.serialize_map(Some(self.0.len()))?;
+        for (name, v) in speechface::blendshapes::NAMES.iter().zip(self.0) {
+            m.serialize_entry(name, v)?;
+        }
+        m.end()
+    }
 }
 
 #[derive(Serialize)]
@@ -396,7 +415,8 @@ pub fn run(
     let json = out.join("landmarks.json");
     // Both files are written as the frames come (opened at the first, so a refused input
     // leaves nothing behind).
-    let mut files: Option<(Csv, std::io::BufWriter<std::fs::File>)> = None;
+    let shapes_csv = out.join("blendshapes.csv");
+    let mut files: Option<(Csv, Csv, std::io::BufWriter<std::fs::File>)> = None;
     let mut written = 0usize;
     // Streamed, the GIF and MP4 are drawn as frames come too (unless landmark visemes, known
     // only at the end, are in their captions).
@@ -421,11 +441,12 @@ pub fn run(
      -> Result<(), Error> {
         if files.is_none() {
             std::fs::create_dir_all(out).map_err(io(out))?;
-            let c = Csv::create(&csv)?;
+            let c = Csv::landmarks(&csv)?;
+            let b = Csv::blendshapes(&shapes_csv)?;
             let file = std::fs::File::create(&json).map_err(io(&json))?;
             let mut j = std::io::BufWriter::new(file);
             write_json_head(&mut j, head, model_path, input, opts, &json)?;
-            files = Some((c, j));
+            files = Some((c, b, j));
             if stream_video {
                 let gif = render::GifStream::create(&gif_path, &canvas, head.fps)?;
                 let mp4 = match &ffmpeg {
@@ -458,8 +479,9 @@ pub fn run(
                 mp4.push(|rgb| canvas.draw(&picture, rgb))?;
             }
         }
-        if let Some((c, j)) = &mut files {
+        if let Some((c, b, j)) = &mut files {
             c.row(f)?;
+            b.weights_row(f)?;
             let sep: &[u8] = if written == 0 { b"" } else { b"," };
             std::io::Write::write_all(j, sep).map_err(io(&json))?;
             let frame = JsonFrame {
@@ -468,6 +490,7 @@ pub fn run(
                 phone: phone.name(),
                 pca: &f.pca,
                 landmarks: &f.landmarks,
+                blendshapes: Named(&f.blendshapes),
             };
             serde_json::to_writer(&mut *j, &frame).map_err(|e| Error::Output {
                 path: json.clone(),
@@ -495,11 +518,12 @@ pub fn run(
         viewport: _,
         notes,
     } = compute_with(model_bytes, model_path, input, opts, &mut write_frame)?;
-    let (c, mut j) = files.ok_or_else(|| Error::Output {
+    let (c, b, mut j) = files.ok_or_else(|| Error::Output {
         path: csv.clone(),
         message: "no frames were made".into(),
     })?;
     c.finish()?;
+    b.finish()?;
     std::io::Write::write_all(&mut j, b"]}")
         .and_then(|()| std::io::Write::flush(&mut j))
         .map_err(io(&json))?;
@@ -614,6 +638,7 @@ pub fn run(
         lookahead_ms,
         csv,
         json,
+        blendshapes: shapes_csv,
         plot,
         gif,
         mp4,
@@ -717,14 +742,10 @@ struct Csv {
 }
 
 impl Csv {
-    fn create(path: &Path) -> Result<Csv, Error> {
+    fn create(path: &Path, head: &str) -> Result<Csv, Error> {
         use std::io::Write as _;
         let file = std::fs::File::create(path).map_err(io(path))?;
         let mut w = std::io::BufWriter::new(file);
-        let mut head = String::from("frame,time");
-        for i in 0..LANDMARK_COUNT {
-            head.push_str(&format!(",x{i},y{i}"));
-        }
         writeln!(w, "{head}").map_err(io(path))?;
         Ok(Csv {
             w,
@@ -732,13 +753,43 @@ impl Csv {
         })
     }
 
+    /// `landmarks.csv` (`frame,time,x0,y0,…,x35,y35`).
+    fn landmarks(path: &Path) -> Result<Csv, Error> {
+        let mut head = String::from("frame,time");
+        for i in 0..LANDMARK_COUNT {
+            head.push_str(&format!(",x{i},y{i}"));
+        }
+        Csv::create(path, &head)
+    }
+
+    /// `blendshapes.csv` (`frame,time,jawOpen,…`).
+    fn blendshapes(path: &Path) -> Result<Csv, Error> {
+        Csv::create(
+            path,
+            &format!("frame,time,{}", speechface::blendshapes::NAMES.join(",")),
+        )
+    }
+
     fn row(&mut self, f: &AnimatedFrame) -> Result<(), Error> {
         use std::fmt::Write as _;
-        use std::io::Write as _;
         let mut line = format!("{},{:.6}", f.index, f.time);
         for [x, y] in f.landmarks {
             let _ = write!(line, ",{x:.4},{y:.4}");
         }
+        self.line(&line)
+    }
+
+    fn weights_row(&mut self, f: &AnimatedFrame) -> Result<(), Error> {
+        use std::fmt::Write as _;
+        let mut line = format!("{},{:.6}", f.index, f.time);
+        for v in f.blendshapes {
+            let _ = write!(line, ",{v:.4}");
+        }
+        self.line(&line)
+    }
+
+    fn line(&mut self, line: &str) -> Result<(), Error> {
+        use std::io::Write as _;
         writeln!(self.w, "{line}").map_err(io(&self.path))
     }
 
@@ -766,10 +817,11 @@ impl Outputs {
             self.lookahead_ms
         );
         let mut line = |what: &str, p: &Path| {
-            let _ = writeln!(s, "  {what:<10} {}", p.display());
+            let _ = writeln!(s, "  {what:<11} {}", p.display());
         };
         line("landmarks", &self.csv);
         line("json", &self.json);
+        line("blendshapes", &self.blendshapes);
         line("plot", &self.plot);
         if let Some(p) = &self.gif {
             line("animation", p);

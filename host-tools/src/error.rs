@@ -117,6 +117,14 @@ pub enum Error {
         /// The audio-only model to use instead.
         audio_only: String,
     },
+    /// Frames could not be sent.
+    #[error("sending to {to}: {message}")]
+    Network {
+        /// The destination as given.
+        to: String,
+        /// What went wrong and what to do.
+        message: String,
+    },
     /// Phone labels could not be read.
     #[error(transparent)]
     Labels(#[from] crate::labels::LabelError),

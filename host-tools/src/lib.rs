@@ -28,6 +28,7 @@ pub mod eval;
 pub mod features;
 pub mod labels;
 pub mod landmarks;
+pub mod live;
 pub mod lookahead;
 pub mod parity;
 pub mod plot;

@@ -66,6 +66,11 @@ enum Command {
         /// Spectral augmentation: this many masks of up to 4 audio frames per training window.
         #[arg(long, default_value_t = 0)]
         time_masks: usize,
+        /// int8-aware training: uniform noise of this many int8 steps at the input and at every
+        /// hidden layer, so that `convert`'s int8 file stays within parity's bounds (0.5: the
+        /// rounding error itself; 0: none).
+        #[arg(long, default_value_t = 0.0)]
+        quant_noise: f64,
         /// Continue the run in OUT.
         #[arg(long)]
         resume: bool,
@@ -130,7 +135,7 @@ enum Command {
         #[arg(long)]
         calibrate: Option<PathBuf>,
         /// At most this many calibration frames (spread over the training split).
-        #[arg(long, default_value_t = 4000)]
+        #[arg(long, default_value_t = speechface_host::convert::DEFAULT_CALIBRATION_FRAMES)]
         calibration_frames: usize,
         /// Name written into the model (default: the output file's stem).
         #[arg(long)]
@@ -193,6 +198,28 @@ enum Command {
         /// The ffmpeg to use for the MP4 (default: ffmpeg on PATH, if any).
         #[arg(long)]
         ffmpeg: Option<PathBuf>,
+    },
+    /// Animate speech as it comes and send each frame's ARKit blendshapes to an avatar app over
+    /// the VMC protocol (OSC over UDP: /VMC/Ext/Blend/Val, /VMC/Ext/Blend/Apply)
+    Live {
+        /// The model file (.sfm), e.g. models/tiny-audio-live.sfm (57.5 ms lookahead).
+        model: PathBuf,
+        /// A mono WAV at the model's sample rate, played in real time; or `-` for raw signed
+        /// 16-bit little-endian mono PCM on standard input (e.g. from `arecord -f S16_LE -r
+        /// 16000 -c 1 -t raw`).
+        input: PathBuf,
+        /// Where the VMC receiver listens, HOST:PORT.
+        #[arg(long, default_value = "127.0.0.1:39539")]
+        to: String,
+        /// Read the WAV as fast as possible instead of at its own pace.
+        #[arg(long)]
+        fast: bool,
+        /// Phone alignment, for models that read phones (with a WAV only).
+        #[arg(long)]
+        phones: Option<PathBuf>,
+        /// Samples per push into the animator (default: 10 ms).
+        #[arg(long)]
+        chunk: Option<usize>,
     },
     /// Make an Ed25519 key pair for signing models: NAME.secret (keep it) and NAME.public (for
     /// the devices)
@@ -659,6 +686,7 @@ wrote {}",
             freq_warp,
             freq_masks,
             time_masks,
+            quant_noise,
             resume,
             out,
         } => {
@@ -675,6 +703,13 @@ wrote {}",
             opts.val_samples = val_samples;
             opts.device = device;
             opts.gap_weight = gap_weight;
+            if !(0.0..=16.0).contains(&quant_noise) {
+                return Err(format!(
+                    "--quant-noise {quant_noise}: use 0 (none) up to 16 int8 steps"
+                )
+                .into());
+            }
+            opts.quant_noise = quant_noise;
             if !(0.0..0.5).contains(&freq_warp) {
                 return Err(format!("--freq-warp {freq_warp}: use 0 (none) up to 0.5").into());
             }
@@ -779,6 +814,33 @@ wrote {}",
             };
             let o = speechface_host::animate::run(&bytes, &model, &input, &opts, &out)?;
             print!("{}", o.summary());
+            Ok(())
+        }
+        Command::Live {
+            model,
+            input,
+            to,
+            fast,
+            phones,
+            chunk,
+        } => {
+            use speechface_host::live;
+            let source = if input.as_os_str() == "-" {
+                live::Input::Stdin
+            } else {
+                live::Input::Wav(input)
+            };
+            let opts = live::Options {
+                to,
+                realtime: !fast,
+                phones,
+                chunk,
+            };
+            let s = live::live(&model, &source, &opts)?;
+            println!(
+                "sent {} frames ({} bytes) of VMC blendshapes to {} from {:.2} s of audio, lookahead {} ms",
+                s.frames, s.bytes, s.to, s.audio_seconds, s.lookahead_ms
+            );
             Ok(())
         }
         Command::Keygen { out } => {

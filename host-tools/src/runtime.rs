@@ -62,6 +62,9 @@ pub struct AnimatedFrame {
     pub pca: Vec<f32>,
     /// Landmarks.
     pub landmarks: [[f32; 2]; LANDMARK_COUNT],
+    /// ARKit blendshape weights ([`speechface::blendshapes`], default ranges), in
+    /// [`speechface::blendshapes::NAMES`] order.
+    pub blendshapes: [f32; speechface::blendshapes::COUNT],
 }
 
 /// Phone events (start times, `sil` for gaps and the end) from labelled segments.
@@ -230,6 +233,7 @@ pub fn animate_from(
                 phone: f.phone,
                 pca: f.pca.to_vec(),
                 landmarks: *f.landmarks,
+                blendshapes: f.blendshapes(&speechface::blendshapes::BlendshapeConfig::default()),
             })
         };
         let rate = f64::from(rate);

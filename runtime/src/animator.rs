@@ -107,6 +107,18 @@ pub struct AnimFrame<'a> {
     pub pca: &'a [f32],
     /// The 36 landmarks, placed by the [`Viewport`].
     pub landmarks: &'a [[f32; 2]; LANDMARK_COUNT],
+    /// The viewport that placed them.
+    pub viewport: Viewport,
+}
+
+impl AnimFrame<'_> {
+    /// The frame's ARKit blendshape weights ([`crate::blendshapes`]), whatever the viewport.
+    pub fn blendshapes(
+        &self,
+        config: &crate::blendshapes::BlendshapeConfig,
+    ) -> [f32; crate::blendshapes::COUNT] {
+        crate::blendshapes::weights(config, self.landmarks, self.viewport.scale)
+    }
 }
 
 /// Streaming animator for an FFT of `N` points (512 for 25 ms windows at 16 kHz; see
@@ -720,6 +732,7 @@ impl Core<'_, '_> {
             phone,
             pca: self.pca,
             landmarks: &self.landmarks,
+            viewport: self.viewport,
         });
         self.next_emit = v + 1;
     }

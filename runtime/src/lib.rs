@@ -8,8 +8,9 @@
 //! ([`quant`]), its kernels ([`kernels`], each a reference/fast pair) and the network
 //! ([`network`], int8 and `f32`); the streaming [`animator`], which turns audio samples and phone
 //! events into landmark frames; and the alphabets shared with the host: the 41-symbol phone
-//! inventory ([`phones`]) and the 36 lower-face landmarks ([`landmarks`]); and [`rig`], which turns
-//! landmarks into rate-limited actuator commands (jaw, lip width, lip corners).
+//! inventory ([`phones`]) and the 36 lower-face landmarks ([`landmarks`]); [`rig`], which turns
+//! landmarks into rate-limited actuator commands (jaw, lip width, lip corners); and
+//! [`blendshapes`], which turns them into ARKit-named mouth and jaw weights for avatars.
 //! The same code computes the training features on the host (crate `speechface-host`) and the
 //! inference features on the device, so the network sees on the device what it saw in training.
 //!
@@ -69,6 +70,7 @@
 )]
 
 pub mod animator;
+pub mod blendshapes;
 mod crc;
 mod error;
 pub mod kernels;

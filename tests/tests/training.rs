@@ -1,5 +1,6 @@
 //! Training with burn (feature `train`): both branches learn, a tiny model overfits a tiny
-//! corpus, checkpoints reload to identical outputs, runs are reproducible and resumable.
+//! corpus, checkpoints reload to identical outputs, runs are reproducible and resumable, and
+//! int8-aware noise takes the converter's steps.
 #![cfg(feature = "train")]
 
 use burn::prelude::*;
@@ -200,4 +201,68 @@ fn the_lip_gap_weight_changes_the_loss_and_is_recorded() {
     let run: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(weighted.join("run.json")).unwrap()).unwrap();
     assert_eq!(run["options"]["gap_weight"], 4.0);
+}
+
+#[test]
+fn quant_noise_takes_the_converters_steps_acts_in_training_only_and_is_recorded() {
+    use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
+    use speechface_host::parity::BurnReference;
+    use speechface_host::train::training::quant_noise;
+    let _turn = exclusive();
+    let grid = fixtures::prepared_grid("qnoise");
+    let prep = &grid.prep;
+    let p = Prepared::read(prep).unwrap();
+    let config = model_config(&p, Arch::Speech, fixtures::small_sizes()).unwrap();
+    assert!(quant_noise(&p, &config, 0.0).is_none(), "0: no noise");
+    let noise = quant_noise(&p, &config, 0.5).unwrap();
+
+    let (plain, noisy) = (tempdir("qnoise-plain"), tempdir("qnoise-noisy"));
+    let a = train(prep, &plain, &opts(Arch::Speech, 2), false, false).unwrap();
+    let mut o = opts(Arch::Speech, 2);
+    o.quant_noise = 0.5;
+    let b = train(prep, &noisy, &o, false, false).unwrap();
+    let mses = |s: &speechface_host::train::training::TrainSummary| -> Vec<f64> {
+        s.log.iter().map(|e| e.train_mse).collect()
+    };
+    assert!(mses(&b).iter().all(|m| m.is_finite()));
+    assert_ne!(mses(&a), mses(&b), "the same seed trains otherwise");
+    let run: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(noisy.join("run.json")).unwrap()).unwrap();
+    assert_eq!(run["options"]["quant_noise"], 0.5);
+
+    // The steps are the converter's: its input scale from the same calibration windows, the
+    // saturation-limited pre-activation step, the 1/127 of a tanh output.
+    let reference = BurnReference::load(&noisy).unwrap();
+    let parts = PipelineParts::from_pipeline(&p.pipeline).unwrap();
+    let cal = Calibration::Prepared {
+        prepared: &p,
+        frames: convert::DEFAULT_CALIBRATION_FRAMES,
+    };
+    let meta = Meta {
+        name: "fixture quant noise".into(),
+        provenance: "tests/tests/training.rs".into(),
+    };
+    let c = convert::convert(&reference.net, &parts, Quant::Int8, Some(&cal), &meta).unwrap();
+    let input = c
+        .report
+        .tensors
+        .iter()
+        .find(|t| t.name.starts_with("mfsc"))
+        .unwrap();
+    assert_eq!(noise.input, 0.5 * input.scale, "{:?}", c.report.tensors);
+    assert_eq!(noise.pre, 0.5 * convert::t_sat() / 127.0);
+    assert_eq!(noise.act, 0.5 / 127.0);
+
+    // Evaluation is noise-free: the reloaded network predicts the same bits twice, and its
+    // validation MSE is the logged one.
+    let samples = p.samples(Part::Val);
+    let r = Run::load(&noisy, DeviceChoice::Flex).unwrap();
+    let (y1, y2) = (r.predict(&p, &samples), r.predict(&p, &samples));
+    assert!(y1.iter().zip(&y2).all(|(x, y)| x.to_bits() == y.to_bits()));
+    let mse = speechface_host::train::training::mse(&r.net, &p, r.config(), &samples, &r.device);
+    assert!(
+        (mse - b.info.best_val_mse).abs() <= 1e-6 * mse.max(1.0),
+        "{mse} vs {}",
+        b.info.best_val_mse
+    );
 }

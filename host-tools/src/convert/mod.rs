@@ -34,6 +34,9 @@ use speechface::quant::Requantizer;
 
 use crate::prepare::{Part, Pipeline, Prepared};
 
+/// How many calibration frames `convert` uses unless told (`--calibration-frames`).
+pub const DEFAULT_CALIBRATION_FRAMES: usize = 4000;
+
 /// Where `tanh` saturates at int8 precision: `127 · tanh(x)` rounds to 127 for `x ≥ t_sat`.
 pub fn t_sat() -> f64 {
     (126.5f64 / 127.0).atanh()
@@ -450,6 +453,25 @@ fn pre_scale(s: Seen, name: String) -> (f64, TensorReport) {
     )
 }
 
+/// The calibration frames `--calibration-frames frames` picks: at most `frames`, evenly spaced
+/// over the training split (the validation split when there is none).
+pub fn calibration_samples(prepared: &Prepared, frames: usize) -> Vec<(usize, usize)> {
+    let mut samples = prepared.samples(Part::Train);
+    if samples.is_empty() {
+        samples = prepared.samples(Part::Val);
+    }
+    let step = (samples.len() / frames.max(1)).max(1);
+    samples.into_iter().step_by(step).take(frames).collect()
+}
+
+/// The MFSC input's int8 step for calibration windows holding `z` (z-scored values): the 99.99th
+/// percentile of `|z|`, over 127.
+pub fn input_step(z: &[f32]) -> f64 {
+    let mut s = Seen::default();
+    s.abs.extend(z.iter().map(|v| v.abs()));
+    input_scale(s).0
+}
+
 /// The MFSC input scale: the 99.99th percentile of `|z|`, over 127.
 fn input_scale(mut s: Seen) -> (f64, TensorReport) {
     let limit = s.percentile(0.9999).max(1e-6);
@@ -754,15 +776,8 @@ pub fn convert(
             let windows: &[(Vec<u8>, Vec<f32>)] = match cal {
                 Calibration::Windows(w) => w,
                 Calibration::Prepared { prepared, frames } => {
-                    let mut samples = prepared.samples(Part::Train);
-                    if samples.is_empty() {
-                        samples = prepared.samples(Part::Val);
-                    }
-                    let step = (samples.len() / (*frames).max(1)).max(1);
-                    windows = samples
+                    windows = calibration_samples(prepared, *frames)
                         .into_iter()
-                        .step_by(step)
-                        .take(*frames)
                         .map(|(u, v)| frame_inputs(prepared, u, v))
                         .collect();
                     &windows

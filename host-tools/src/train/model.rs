@@ -264,6 +264,38 @@ impl ModelConfig {
     }
 }
 
+/// Training-time noise standing in for the int8 converter's rounding (`train --quant-noise`):
+/// uniform noise of half-width `input` on the z-scored MFSC window, `pre` on every hidden
+/// pre-activation and `act` after every `tanh`. A network trained with it learns not to
+/// amplify perturbations of that size, so its int8 conversion stays close to it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct QuantNoise {
+    /// Half-width at the input.
+    pub input: f64,
+    /// Half-width at each pre-activation.
+    pub pre: f64,
+    /// Half-width after each `tanh`.
+    pub act: f64,
+}
+
+/// `x` plus uniform noise in `[−a, a]` (burn's generator), or `x` when `a` is 0.
+fn jitter<const D: usize>(x: Tensor<D>, a: f64) -> Tensor<D> {
+    if a > 0.0 {
+        let n = x.random_like(burn::tensor::Distribution::Uniform(-a, a));
+        x + n
+    } else {
+        x
+    }
+}
+
+/// `tanh` of the (jittered) pre-activation, jittered.
+fn noisy_tanh<const D: usize>(pre: Tensor<D>, noise: Option<QuantNoise>) -> Tensor<D> {
+    match noise {
+        Some(n) => jitter(jitter(pre, n.pre).tanh(), n.act),
+        None => pre.tanh(),
+    }
+}
+
 /// The text branch.
 #[derive(Module, Debug)]
 pub struct TextBranch {
@@ -274,11 +306,11 @@ pub struct TextBranch {
 }
 
 impl TextBranch {
-    /// `[batch, 41·Kp]` → `[batch, last hidden]`.
-    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+    /// `[batch, 41·Kp]` → `[batch, last hidden]`, with `noise` where training asks for it.
+    pub fn forward(&self, x: Tensor<2>, noise: Option<QuantNoise>) -> Tensor<2> {
         let mut x = x;
         for layer in &self.layers {
-            x = self.dropout.forward(layer.forward(x).tanh());
+            x = self.dropout.forward(noisy_tanh(layer.forward(x), noise));
         }
         x
     }
@@ -302,13 +334,14 @@ pub struct SpeechBranch {
 }
 
 impl SpeechBranch {
-    /// `[batch, r·Ka, bands]` → `[batch, last hidden]`.
-    pub fn forward(&self, x: Tensor<3>) -> Tensor<2> {
-        let x = self.pool1.forward(self.conv1.forward(x).tanh()); // [batch, f1, p1]
-        let x = self.pool2.forward(self.conv2.forward(x).tanh()); // [batch, f2, p2]
+    /// `[batch, r·Ka, bands]` → `[batch, last hidden]`, with `noise` where training asks for it.
+    pub fn forward(&self, x: Tensor<3>, noise: Option<QuantNoise>) -> Tensor<2> {
+        let x = jitter(x, noise.map_or(0.0, |n| n.input));
+        let x = self.pool1.forward(noisy_tanh(self.conv1.forward(x), noise)); // [batch, f1, p1]
+        let x = self.pool2.forward(noisy_tanh(self.conv2.forward(x), noise)); // [batch, f2, p2]
         let mut x: Tensor<2> = x.flatten(1, 2); // [batch, f2·p2]
         for layer in &self.layers {
-            x = self.dropout.forward(layer.forward(x).tanh());
+            x = self.dropout.forward(noisy_tanh(layer.forward(x), noise));
         }
         x
     }
@@ -327,19 +360,34 @@ pub struct Net {
 
 impl Net {
     /// The last hidden layer (both branches concatenated).
-    pub fn hidden(&self, phones: Option<Tensor<2>>, audio: Option<Tensor<3>>) -> Tensor<2> {
+    pub fn hidden(
+        &self,
+        phones: Option<Tensor<2>>,
+        audio: Option<Tensor<3>>,
+        noise: Option<QuantNoise>,
+    ) -> Tensor<2> {
         let mut parts = Vec::new();
         if let (Some(t), Some(x)) = (&self.text, phones) {
-            parts.push(t.forward(x));
+            parts.push(t.forward(x, noise));
         }
         if let (Some(s), Some(x)) = (&self.speech, audio) {
-            parts.push(s.forward(x));
+            parts.push(s.forward(x, noise));
         }
         Tensor::cat(parts, 1)
     }
 
     /// `[batch, k·Kv]` scaled PCA windows.
     pub fn forward(&self, phones: Option<Tensor<2>>, audio: Option<Tensor<3>>) -> Tensor<2> {
-        self.output.forward(self.hidden(phones, audio))
+        self.forward_noisy(phones, audio, None)
+    }
+
+    /// [`forward`](Self::forward) with training-time [`QuantNoise`].
+    pub fn forward_noisy(
+        &self,
+        phones: Option<Tensor<2>>,
+        audio: Option<Tensor<3>>,
+        noise: Option<QuantNoise>,
+    ) -> Tensor<2> {
+        self.output.forward(self.hidden(phones, audio, noise))
     }
 }

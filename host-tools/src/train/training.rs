@@ -15,7 +15,8 @@ use burn::store::ModuleRecord;
 use serde::{Deserialize, Serialize};
 
 use super::data::{SpecAugment, batch, dims};
-use super::model::{Arch, ModelConfig, Net, Sizes};
+use super::model::{Arch, ModelConfig, Net, QuantNoise, Sizes};
+use crate::convert;
 use crate::prepare::{Part, Prepared};
 use crate::synth::rng::Rng;
 
@@ -83,6 +84,11 @@ pub struct TrainOptions {
     /// Spectral augmentation of the training windows (none by default).
     #[serde(default)]
     pub spec_augment: SpecAugment,
+    /// int8-aware training: uniform noise of this many int8 steps (half-width) at the input,
+    /// every hidden pre-activation and every activation, at the steps `convert` will use
+    /// ([`quant_noise`]; 0: none). 0.5 is the rounding error itself.
+    #[serde(default)]
+    pub quant_noise: f64,
 }
 
 impl TrainOptions {
@@ -102,6 +108,7 @@ impl TrainOptions {
             device: DeviceChoice::Flex,
             gap_weight: 0.0,
             spec_augment: SpecAugment::default(),
+            quant_noise: 0.0,
         }
     }
 }
@@ -220,6 +227,23 @@ pub fn model_config(
     };
     config.hidden_width().map_err(TrainError::Config)?;
     Ok(config)
+}
+
+/// The noise `train --quant-noise steps` adds: `steps` int8 steps at the scales `convert` will
+/// use ([`crate::convert`]): the input's, from the same 4000 calibration windows
+/// ([`convert::calibration_samples`], [`convert::input_step`]); a pre-activation's at most,
+/// `t_sat/127`; an activation's, `1/127`. `None` for 0.
+pub fn quant_noise(prepared: &Prepared, config: &ModelConfig, steps: f64) -> Option<QuantNoise> {
+    if steps <= 0.0 {
+        return None;
+    }
+    let picked = convert::calibration_samples(prepared, convert::DEFAULT_CALIBRATION_FRAMES);
+    let (_, audio) = crate::train::data::host_inputs(prepared, config.arch, &picked);
+    Some(QuantNoise {
+        input: steps * convert::input_step(&audio),
+        pre: steps * convert::t_sat() / 127.0,
+        act: steps / 127.0,
+    })
 }
 
 /// Saves a network's weights.
@@ -347,6 +371,7 @@ pub fn train(
         progress,
     );
     let root = Rng::new(opts.seed);
+    let noise = quant_noise(&prepared, &config, opts.quant_noise);
     let mut stopped_early = false;
     // The inner-lip gap's row of the shape basis: d(gap)/d(parameter i).
     let k = prepared.pipeline.shape.k();
@@ -399,7 +424,7 @@ pub fn train(
                 &device,
                 Some((&opts.spec_augment, &mut aug_rng)),
             );
-            let err = net.forward(b.phones, b.audio).sub(b.targets);
+            let err = net.forward_noisy(b.phones, b.audio, noise).sub(b.targets);
             let mut loss = err.clone().powi_scalar(2).mean();
             if let Some(g) = &gap {
                 // [batch·Kv, k] × [k, 1]: each output frame's gap error.
