@@ -1,20 +1,19 @@
 #!/usr/bin/env bash
 # Regenerates the shipped models and their cards from scratch:
-#   models/tiny-multimodal.sfm + .md   (multimodal, int8)
+#   models/tiny-multimodal.sfm + .md   (multimodal, int8, lookahead 287.5 ms)
 #   models/tiny-audio.sfm + .md        (audio only, f32, lookahead 127.5 ms)
 #   models/tiny-audio-live.sfm + .md   (audio only, f32, lookahead 57.5 ms)
-# Steps: the tiny-preset study on the synthetic corpora (Festival speech, articulatory faces;
-# `speechface study`), then `convert` of its GRID-like multimodal run; for the audio models a
-# 12-voice corpus of varied sentences whose faces close the lips in pauses (`corpus synth --text
-# varied --rest closed`), prepared with one output frame, centred and with a 60 ms lookahead,
-# and 300 epochs each; `parity` of each file against its float run on the test speaker, and
-# `card`.
+# All three learn from one synthetic corpus: 12 voices (8 Festival, 4 Flite) reading varied
+# sentences, with faces whose lips close in pauses (`corpus synth --text varied --rest closed`).
+# The multimodal model: centred windows 28,11,5, 30 epochs (patience 5), int8. The audio models:
+# one output frame, centred and with a 60 ms lookahead, 300 epochs each, f32. Then `parity` of
+# each file against its float run on the test speaker, and `card`.
 #
 # Needs Festival (`apt-get install festival festvox-kallpc16k festvox-kdlpc16k
-# festvox-us-slt-hts`), Flite (`apt-get install flite`: voices 9 to 12 of the audio models'
-# corpus) and the training build (burn: about 20 minutes the first time on 2 cores; the dev
-# profile shares the test build's artefacts). About 10 minutes on 2 cores after that for the
-# study, and about 20 for each audio model (they train one after the other).
+# festvox-us-slt-hts`), Flite (`apt-get install flite`: voices 9 to 12) and the training build
+# (burn: about 20 minutes the first time on 2 cores; the dev profile shares the test build's
+# artefacts). After that, about 5 minutes for the corpus, 5 for the multimodal model and about 20
+# for each audio model (one after the other).
 # Work files go to $WORK (default target/models-work).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -26,26 +25,25 @@ cargo build -p speechface-host --features train
 cp target/debug/speechface "$WORK/speechface"
 B="$WORK/speechface"
 
-STUDY=(study --out "$WORK/study" --preset tiny --epochs 30 --samples-per-epoch 16384 --seed 1)
-"$B" "${STUDY[@]}"
-
-GRID="$WORK/study/grid"
-name=tiny-multimodal
-"$B" convert "$GRID/run-multimodal" --pipeline "$GRID/prepared" --out "models/$name.sfm" \
-    --name "tiny multimodal, GRID-like synthetic corpus, 16 kHz" --report "$WORK/$name-convert.json"
-"$B" parity "models/$name.sfm" --reference "$GRID/run-multimodal" --data "$GRID/prepared" \
-    --report "$WORK/$name-parity.json"
-"$B" card "models/$name.sfm" --run "$GRID/run-multimodal" --eval "$GRID/report.json" \
-    --parity "$WORK/$name-parity.json" --convert "$WORK/$name-convert.json" \
-    --command "models/regenerate.sh (speechface ${STUDY[*]}, then convert, parity, card)" \
-    --out "models/$name.md"
-
-# The audio-only models: varied sentences, 8 Festival and 4 Flite voices, faces at rest in pauses.
+# The corpus: varied sentences, 8 Festival and 4 Flite voices, faces at rest in pauses.
 V="$WORK/varied"
 SYNTH=(corpus synth --preset grid --speakers 12 --seed 1 --text varied --rest closed --out "$V/raw")
 TRAIN=(--arch speech --preset tiny --epochs 300 --patience 60 --samples-per-epoch 16384 --seed 1)
 "$B" "${SYNTH[@]}"
 "$B" corpus import "$V/raw" --format grid --out "$V/corpus"
+"$B" corpus prepare "$V/corpus" --windows 28,11,5 --out "$V/prepared-mm"
+MM=(--arch multimodal --preset tiny --epochs 30 --patience 5 --samples-per-epoch 16384 --seed 1)
+name=tiny-multimodal
+"$B" train "$V/prepared-mm" "${MM[@]}" --out "$V/run-multimodal"
+"$B" eval "$V/prepared-mm" --run "$V/run-multimodal" --out "$V/$name-eval"
+"$B" convert "$V/run-multimodal" --pipeline "$V/prepared-mm" --out "models/$name.sfm" \
+    --name "tiny multimodal, varied-text synthetic corpus, 16 kHz" --report "$WORK/$name-convert.json"
+"$B" parity "models/$name.sfm" --reference "$V/run-multimodal" --data "$V/prepared-mm" \
+    --report "$WORK/$name-parity.json"
+"$B" card "models/$name.sfm" --run "$V/run-multimodal" --eval "$V/$name-eval.json" \
+    --parity "$WORK/$name-parity.json" --convert "$WORK/$name-convert.json" \
+    --command "models/regenerate.sh (speechface ${SYNTH[*]}; corpus import; corpus prepare --windows 28,11,5; train ${MM[*]}; then eval, convert, parity, card)" \
+    --out "models/$name.md"
 "$B" corpus prepare "$V/corpus" --windows 28,11,1 --out "$V/prepared"
 "$B" corpus prepare "$V/corpus" --windows 28,11,1 --lookahead-ms 60 --out "$V/prepared-live"
 for pair in audio:prepared audio-live:prepared-live; do

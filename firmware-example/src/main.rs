@@ -47,7 +47,7 @@ const FFT: usize = 512;
 const CHUNK: usize = 160;
 /// Counts per PWM period of the servo channels.
 const PWM_MAX: u16 = 20_000;
-/// Animator workspace, `u32` words (the tiny multimodal model needs 2 699).
+/// Animator workspace, `u32` words (the tiny multimodal model needs 2 517).
 const WORKSPACE_WORDS: usize = 2_752;
 
 /// Why the firmware stopped.

@@ -390,8 +390,8 @@ enum CorpusCommand {
         #[arg(long, value_enum, default_value_t = SynthText::Grid)]
         text: SynthText,
         /// How the faces' lips rest in pauses: `relaxed` (the phones around a short pause hold
-        /// them apart; what the shipped multimodal model learned) or `closed` (they come together, as the
-        /// real-speech benchmark expects of pauses of 150 ms or more).
+        /// them apart; the study's corpora) or `closed` (they come together, as the real-speech
+        /// benchmark expects of pauses of 150 ms or more; the shipped models' corpus).
         #[arg(long, value_enum, default_value_t = RestArg::Relaxed)]
         rest: RestArg,
         /// Seed.
@@ -416,8 +416,8 @@ enum CorpusCommand {
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// How the faces' lips rest in pauses: `relaxed` (the phones around a short pause hold
-        /// them apart; what the shipped multimodal model learned) or `closed` (they come together, as the
-        /// real-speech benchmark expects of pauses of 150 ms or more).
+        /// them apart; the study's corpora) or `closed` (they come together, as the real-speech
+        /// benchmark expects of pauses of 150 ms or more; the shipped models' corpus).
         #[arg(long, value_enum, default_value_t = RestArg::Relaxed)]
         rest: RestArg,
     },

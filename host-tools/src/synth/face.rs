@@ -228,7 +228,7 @@ pub fn viseme(p: Phone) -> Viseme {
 pub enum Rest {
     /// The rest position pulls weakly ([`viseme`]'s `sil`: dominance 1): in a pause shorter
     /// than about half a second the lips stay apart, held by the phones around it. What every
-    /// corpus before 2026-12-18 and the shipped models were made with.
+    /// corpus before 2026-12-18 was made with, and the study's still are.
     #[default]
     Relaxed,
     /// The lips come together in a pause and stay (dominance 30, `sp` 6), as the real-speech
