@@ -32,7 +32,7 @@ TRAIN=(--arch speech --preset tiny --epochs 300 --patience 60 --samples-per-epoc
 "$B" "${SYNTH[@]}"
 "$B" corpus import "$V/raw" --format grid --out "$V/corpus"
 "$B" corpus prepare "$V/corpus" --windows 28,11,5 --out "$V/prepared-mm"
-MM=(--arch multimodal --preset tiny --epochs 30 --patience 5 --samples-per-epoch 16384 --seed 1)
+MM=(--arch multimodal --preset tiny --epochs 100 --patience 20 --samples-per-epoch 16384 --seed 1)
 name=tiny-multimodal
 "$B" train "$V/prepared-mm" "${MM[@]}" --out "$V/run-multimodal"
 "$B" eval "$V/prepared-mm" --run "$V/run-multimodal" --out "$V/$name-eval"

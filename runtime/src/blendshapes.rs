@@ -46,7 +46,7 @@
 //! use speechface::blendshapes::{weights, BlendshapeConfig, Shape, NAMES};
 //! let mut face = [[75.0f32, 75.0]; 36];
 //! face[13] = [75.0, 32.0]; // nose base
-//! face[5] = [75.0, 126.0]; // chin 94 px below it: jaw open
+//! face[5] = [75.0, 127.0]; // chin 95 px below it: jaw open
 //! face[30] = [75.0, 54.0]; // inner lip top
 //! face[34] = [75.0, 72.0]; // inner lip bottom: lips apart
 //! let w = weights(&BlendshapeConfig::default(), &face, 1.0);
@@ -154,27 +154,29 @@ pub struct BlendshapeConfig {
 }
 
 impl Default for BlendshapeConfig {
-    /// Ranges around what the shipped models produce in their 150 px frame on the 16 bundled
-    /// real-speech clips (`tiny-audio.sfm` and `tiny-multimodal.sfm` with the clips' phones,
-    /// 2026-12-18): zero at the median measure (at the 5th percentile for the jaw and the lip
-    /// gap, which are smallest with the mouth shut), full weight a little past the 95th (the 5th
-    /// for measures that shrink). Jaw 85.0–94.0 px, lip gap 1.0–20.0, half width 33.0 (narrow
-    /// at 31.0, stretched at 35.5), corner lift −1.0 to 2.0, upper lip 9.7 → 8.7, lower lip 11.7
-    /// → 10.2, both lips 21.4 → 19.4, lower lip to chin 48.0 → 40.0, upper lip height 11.0 → 9.5.
+    /// Ranges measured on what the shipped models produce in their 150 px frame on the 16
+    /// bundled real-speech clips (`tiny-audio.sfm`, and `tiny-multimodal.sfm` given the clips'
+    /// phones; 3 712 frames, 2026-12-18): zero at the median measure (the 5th percentile for the
+    /// jaw and the lip gap, smallest with the mouth shut), full weight at the 95th percentile
+    /// (the 5th for measures that shrink) but at least 1 px from zero, rounded to 0.1 px. Jaw
+    /// 86.3 → 94.1 px, lip gap 0.7 → 19.9, half width 32.8 (narrow at 31.1, stretched at 34.1),
+    /// corner lift −1.2 → 1.6, upper lip 9.5 → 8.5, lower lip 11.5 → 10.5, both lips (the sum
+    /// of those zeros) 21.0 → 20.0, lower lip to chin 48.8 → 40.0, upper lip height 11.5 → 10.5;
+    /// the funnel/pucker split is a choice, not a measure: 1 → 8 px of lip gap.
     fn default() -> BlendshapeConfig {
         let r = |zero, full| Ramp { zero, full };
         BlendshapeConfig {
-            jaw: r(85.0, 94.0),
-            open: r(1.0, 20.0),
+            jaw: r(86.3, 94.1),
+            open: r(0.7, 19.9),
             funnel: r(1.0, 8.0),
-            narrow: r(33.0, 31.0),
-            stretch: r(33.0, 35.5),
-            smile: r(-1.0, 2.0),
-            roll_upper: r(9.7, 8.7),
-            roll_lower: r(11.7, 10.2),
-            press: r(21.4, 19.4),
-            lower_down: r(48.0, 40.0),
-            upper_up: r(11.0, 9.5),
+            narrow: r(32.8, 31.1),
+            stretch: r(32.8, 34.1),
+            smile: r(-1.2, 1.6),
+            roll_upper: r(9.5, 8.5),
+            roll_lower: r(11.5, 10.5),
+            press: r(21.0, 20.0),
+            lower_down: r(48.8, 40.0),
+            upper_up: r(11.5, 10.5),
         }
     }
 }
@@ -283,21 +285,22 @@ pub fn weights(
 mod tests {
     use super::*;
 
-    /// A face near the defaults' zero points, built from the table's measures.
+    /// A face at the defaults' zero points, built from their measures.
     fn neutral() -> [[f32; 2]; LANDMARK_COUNT] {
         let mut f = [[75.0f32, 60.0]; LANDMARK_COUNT];
         f[NOSE_BASE] = [75.0, 32.0];
-        f[CHIN] = [75.0, 32.0 + 85.0];
+        f[CHIN] = [75.0, 32.0 + 86.3];
         f[UPPER_LIP_TOP] = [75.0, 44.0];
         f[LOWER_LIP_BOTTOM] = [75.0, 75.0];
         f[INNER_LIP_TOP] = [75.0, 54.0];
-        f[INNER_LIP_BOTTOM] = [75.0, 55.0];
+        f[INNER_LIP_BOTTOM] = [75.0, 54.7];
         for (s, sign) in [(&LEFT, 1.0f32), (&RIGHT, -1.0)] {
-            f[s.corner] = [75.0 + sign * 33.0, 60.5];
-            f[s.outer_upper] = [75.0 + sign * 12.0, 43.0];
-            f[s.inner_upper] = [75.0 + sign * 12.0, 52.7];
-            f[s.inner_lower] = [75.0 + sign * 12.0, 57.3];
-            f[s.outer_lower] = [75.0 + sign * 12.0, 69.0];
+            // 32.75 (exact in binary, so that the mirror test compares like with like).
+            f[s.corner] = [75.0 + sign * 32.75, 59.5 + 1.2];
+            f[s.outer_upper] = [75.0 + sign * 12.0, 32.0 + 11.5];
+            f[s.inner_upper] = [75.0 + sign * 12.0, 32.0 + 11.5 + 9.5];
+            f[s.outer_lower] = [75.0 + sign * 12.0, 32.0 + 86.3 - 48.8];
+            f[s.inner_lower] = [75.0 + sign * 12.0, 32.0 + 86.3 - 48.8 - 11.5];
         }
         f
     }
@@ -324,7 +327,7 @@ mod tests {
         assert!(n.iter().all(|&v| v < 0.1), "{n:?}");
         let mut open = neutral();
         open[CHIN][1] += 9.0;
-        open[INNER_LIP_BOTTOM][1] += 19.0;
+        open[INNER_LIP_BOTTOM][1] += 20.0;
         let o = w(&open);
         assert_eq!(o[Shape::JawOpen as usize], 1.0);
         assert_eq!(o[Shape::MouthClose as usize], 0.0, "lips apart");
@@ -376,9 +379,8 @@ mod tests {
     #[test]
     fn rounded_lips_pucker_when_closed_and_funnel_when_open() {
         let mut f = neutral();
-        for s in [&LEFT, &RIGHT] {
-            let x = f[s.corner][0];
-            f[s.corner][0] = 75.0 + (x - 75.0) * 31.0 / 33.0;
+        for (s, sign) in [(&LEFT, 1.0f32), (&RIGHT, -1.0)] {
+            f[s.corner][0] = 75.0 + sign * 31.0;
         }
         let p = w(&f);
         assert!(p[Shape::MouthPucker as usize] > 0.9, "{p:?}");

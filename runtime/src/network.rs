@@ -551,13 +551,14 @@ mod tests {
     #[test]
     fn macs_of_the_shipped_tiny_model() {
         // Text 128→128 (the one-hot 451→128 layer adds); conv 34 positions × 16 filters × 7 × 28
-        // rows, then 12 × 32 × 5 × 16; speech 192→128, 128→128; output 256→60.
+        // rows, then 12 × 32 × 5 × 16; speech 192→128, 128→128; output 256→25 (5 PCA
+        // parameters × 5 frames).
         let bytes = include_bytes!("../../models/tiny-multimodal.sfm");
         let m = Model::from_bytes(bytes).unwrap();
         let want =
-            128 * 128 + 34 * 16 * 7 * 28 + 12 * 32 * 5 * 16 + 192 * 128 + 128 * 128 + 256 * 60;
+            128 * 128 + 34 * 16 * 7 * 28 + 12 * 32 * 5 * 16 + 192 * 128 + 128 * 128 + 256 * 25;
         assert_eq!(macs(&m), want);
-        assert_eq!(want, 210_048);
+        assert_eq!(want, 201_088);
     }
 
     #[test]

@@ -91,11 +91,11 @@ fn audio_only_and_multimodal_figures_are_the_benchmarks() {
     assert_eq!(audio.lookahead_ms, 127.5);
     // tiny-multimodal.sfm as shipped 2026-12-18 (varied-text corpus, lips closed at rest).
     let p = &mm.pooled;
-    assert_eq!(value(p.pbm_closed.value), 54.0 / 56.0);
+    assert_eq!(value(p.pbm_closed.value), 55.0 / 56.0);
     assert_eq!(value(p.pauses_closed.value), 31.0 / 31.0);
-    assert_eq!(value(p.class_agreement.value), 192.0 / 278.0);
+    assert_eq!(value(p.class_agreement.value), 190.0 / 278.0);
     assert!((value(p.auc.value) - 0.98).abs() < 0.005);
-    assert_eq!(mm.best_lag_median_ms, Some(-20.0));
+    assert_eq!(mm.best_lag_median_ms, Some(0.0));
     // The landmark visemes beat answering "open" every time (157 of 278) given the true phones.
     assert!(value(mm.pooled.class_agreement.value) > 157.0 / 278.0);
     // Given the true phones, the lips close at more bilabials than from the audio alone.
