@@ -2,12 +2,13 @@
 # Regenerates the shipped models and their cards from scratch:
 #   models/tiny-multimodal.sfm + .md   (multimodal, int8, lookahead 287.5 ms)
 #   models/tiny-audio.sfm + .md        (audio only, f32, lookahead 127.5 ms)
-#   models/tiny-audio-live.sfm + .md   (audio only, f32, lookahead 57.5 ms)
+#   models/tiny-audio-live.sfm + .md   (audio only, int8, lookahead 57.5 ms)
 # All three learn from one synthetic corpus: 12 voices (8 Festival, 4 Flite) reading varied
 # sentences, with faces whose lips close in pauses (`corpus synth --text varied --rest closed`).
-# The multimodal model: centred windows 28,11,5, 30 epochs (patience 5), int8. The audio models:
-# one output frame, centred and with a 60 ms lookahead, 300 epochs each, f32. Then `parity` of
-# each file against its float run on the test speaker, and `card`.
+# The multimodal model: centred windows 28,11,5, 100 epochs (patience 20), int8. The audio
+# models: one output frame, 300 epochs each; the centred one f32, the live one (60 ms lookahead)
+# trained with int8-aware noise (`--quant-noise 16`) and int8. Then `parity` of each file
+# against its float run on the test speaker, and `card`.
 #
 # Needs Festival (`apt-get install festival festvox-kallpc16k festvox-kdlpc16k
 # festvox-us-slt-hts`), Flite (`apt-get install flite`: voices 9 to 12) and the training build
@@ -52,23 +53,26 @@ for pair in audio:prepared audio-live:prepared-live; do
     run="$V/run-$kind"
     name=tiny-$kind
     case $kind in
-        audio) label="tiny audio-only" ;;
-        audio-live) label="tiny audio-only live (57.5 ms lookahead)" ;;
+        # f32: at int8 this saturated network passes the 0.5 px parity bound on some frames
+        # (0.83 px at most, 0.04 px on average; docs/training.md).
+        audio) label="tiny audio-only"; extra=(); quant=(--quant f32); look="" ;;
+        # int8-aware noise brings the live one within the bound (0.49 px; 1.00 without).
+        audio-live) label="tiny audio-only live (57.5 ms lookahead)"; extra=(--quant-noise 16); quant=(); look=" --lookahead-ms 60" ;;
     esac
-    "$B" train "$prep" "${TRAIN[@]}" --out "$run"
+    "$B" train "$prep" "${TRAIN[@]}" "${extra[@]}" --out "$run"
     "$B" eval "$prep" --run "$run" --out "$V/$name-eval"
-    # f32: at int8 these saturated networks pass the 0.5 px parity bound on some frames
-    # (0.83 and 1.0 px at most, 0.04 px on average; docs/training.md).
-    "$B" convert "$run" --pipeline "$prep" --out "models/$name.sfm" --quant f32 \
+    "$B" convert "$run" --pipeline "$prep" --out "models/$name.sfm" "${quant[@]}" \
         --name "$label, varied-text synthetic corpus, 16 kHz" --report "$WORK/$name-convert.json"
     "$B" parity "models/$name.sfm" --reference "$run" --data "$prep" \
         --report "$WORK/$name-parity.json"
     "$B" card "models/$name.sfm" --run "$run" --eval "$V/$name-eval.json" \
         --parity "$WORK/$name-parity.json" --convert "$WORK/$name-convert.json" \
-        --command "models/regenerate.sh (speechface ${SYNTH[*]}; corpus import; corpus prepare --windows 28,11,1 [--lookahead-ms 60]; train ${TRAIN[*]}; then eval, convert --quant f32, parity, card)" \
+        --command "models/regenerate.sh (speechface ${SYNTH[*]}; corpus import; corpus prepare --windows 28,11,1$look; train ${TRAIN[*]}${extra[*]:+ ${extra[*]}}; then eval, convert${quant[*]:+ ${quant[*]}}, parity, card)" \
         --out "models/$name.md"
 done
-# The firmware example's signed copy (firmware-example/signed/sign.sh does the same).
-"$B" sign models/tiny-multimodal.sfm --key firmware-example/signed/demo.secret \
-    --out firmware-example/signed/tiny-multimodal.sfm
-echo "regenerated: models/tiny-multimodal.{sfm,md} models/tiny-audio{,-live}.{sfm,md}, firmware-example/signed/tiny-multimodal.sfm"
+# The firmware example's signed copies (firmware-example/signed/sign.sh does the same).
+for name in tiny-multimodal tiny-audio-live; do
+    "$B" sign "models/$name.sfm" --key firmware-example/signed/demo.secret \
+        --out "firmware-example/signed/$name.sfm"
+done
+echo "regenerated: models/tiny-multimodal.{sfm,md} models/tiny-audio{,-live}.{sfm,md}, firmware-example/signed/{tiny-multimodal,tiny-audio-live}.sfm"

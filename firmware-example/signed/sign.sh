@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Signs the shipped multimodal model with the demo key, for the firmware example's signed path
-# (`Model::from_bytes_signed`). Run it after `models/regenerate.sh`; a test fails until then.
+# Signs the shipped multimodal and live models with the demo key, for the firmware example's
+# signed path (`Model::from_bytes_signed`). `models/regenerate.sh` runs the same; a test fails
+# while a signed copy is stale.
 #
 # THE DEMO KEY IS PUBLIC: demo.secret is committed so that anyone can reproduce this file, and
 # so anyone can sign with it. A real device holds its maker's public key, made with
@@ -8,5 +9,8 @@
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 cd "$here/../.."
-cargo run --release --locked -p speechface-host --bin speechface -- \
-    sign models/tiny-multimodal.sfm --key "$here/demo.secret" --out "$here/tiny-multimodal.sfm"
+cargo build --release --locked -p speechface-host --bin speechface
+bin="${CARGO_TARGET_DIR:-target}/release/speechface"
+for name in tiny-multimodal tiny-audio-live; do
+    "$bin" sign "models/$name.sfm" --key "$here/demo.secret" --out "$here/$name.sfm"
+done

@@ -1,6 +1,7 @@
 //! speechface on a Cortex-M4F: the shipped tiny multimodal model, included from flash, turns a
 //! bundled clip (CMU ARCTIC a0009 and its phone events) into landmark frames and servo duties,
-//! streamed through the runtime's `Animator` in 10 ms chunks as a microphone would deliver them.
+//! streamed through the runtime's `Animator` in 10 ms chunks as a microphone would deliver them;
+//! then the shipped live audio-only model (57.5 ms lookahead) does the same from the audio alone.
 //!
 //! Runs in QEMU (`cargo run --release`, board model `mps2-an386`); logs with `defmt` over
 //! semihosting. Every line it prints except `measure:` lines is compared, in CI, with what the
@@ -35,6 +36,8 @@ use count::Counter;
 /// The shipped model, signed with the demo key (`signed/sign.sh`): borrowed in place from flash,
 /// never copied to RAM.
 static MODEL: &[u8] = include_bytes!("../signed/tiny-multimodal.sfm");
+/// The shipped live model (audio only, 57.5 ms lookahead), signed the same way.
+static LIVE_MODEL: &[u8] = include_bytes!("../signed/tiny-audio-live.sfm");
 /// The public key the model must be signed with (64 hexadecimal digits, `speechface keygen`'s
 /// NAME.public). A real device holds its maker's key here.
 static PUBLIC_KEY: &str = include_str!("../signed/demo.public");
@@ -47,7 +50,7 @@ const FFT: usize = 512;
 const CHUNK: usize = 160;
 /// Counts per PWM period of the servo channels.
 const PWM_MAX: u16 = 20_000;
-/// Animator workspace, `u32` words (the tiny multimodal model needs 2 517).
+/// Animator workspace, `u32` words (the tiny multimodal model needs 2 517, the live one 1 724).
 const WORKSPACE_WORDS: usize = 2_752;
 
 /// Why the firmware stopped.
@@ -130,15 +133,11 @@ fn run() -> Result<(), Failure> {
     let t = counter.now();
     let model = Model::from_bytes_signed(MODEL, &key)?;
     let verify_instructions = counter.since(t);
-    let precision = match model.precision() {
-        Precision::Int8 => "int8",
-        Precision::F32 => "f32",
-    };
     defmt::println!(
         "speechface firmware-example: model \"{=str}\" ({=str}, {=str}), {=usize} bytes",
         model.name(),
         model.arch().name(),
-        precision,
+        precision(&model),
         MODEL.len()
     );
     defmt::println!(
@@ -175,7 +174,30 @@ fn run() -> Result<(), Failure> {
         },
     )?;
     network_count(&model, &mut workspace[..], &counter)?;
-    animate(&model, wav, &mut workspace[..], &counter)
+    animate(&model, "", wav, &mut workspace[..], &counter)?;
+    live(&key, wav, &mut workspace[..], &counter)
+}
+
+fn precision(model: &Model<'_>) -> &'static str {
+    match model.precision() {
+        Precision::Int8 => "int8",
+        Precision::F32 => "f32",
+    }
+}
+
+/// The live audio-only model on the same clip, from the audio alone (no phone events), in the
+/// same workspace once the multimodal model is done with it.
+#[inline(never)]
+fn live(key: &[u8; 32], wav: Wav<'_>, workspace: &mut [u32], counter: &Counter) -> Result<(), Failure> {
+    let model = Model::from_bytes_signed(LIVE_MODEL, key)?;
+    defmt::println!(
+        "live model \"{=str}\" ({=str}, {=str}), {=usize} bytes, signature verified",
+        model.name(),
+        model.arch().name(),
+        precision(&model),
+        LIVE_MODEL.len()
+    );
+    animate(&model, "live ", wav, workspace, counter)
 }
 
 /// The DSP kernels against the portable reference kernels, on pseudo-random data of many shapes
@@ -541,10 +563,12 @@ fn stream_mfsc(
 }
 
 /// The clip through the animator, phone events pushed before the audio that reaches them; each
-/// frame's PCA parameters and landmarks hashed, and the servo duties the rig sets.
+/// frame's PCA parameters and landmarks hashed, and the servo duties the rig sets; `label`
+/// names the model in the `measure:` lines.
 #[inline(never)]
 fn animate(
     model: &Model<'_>,
+    label: &str,
     wav: Wav<'_>,
     workspace: &mut [u32],
     counter: &Counter,
@@ -557,7 +581,11 @@ fn animate(
         req.lookahead_samples
     );
     // Its own size depends on the target's pointer width: not compared with the host's.
-    defmt::println!("measure: animator state {=usize} B", req.state_bytes);
+    defmt::println!(
+        "measure: {=str}animator state {=usize} B",
+        label,
+        req.state_bytes
+    );
     if req.workspace_words > workspace.len() {
         return Err(Failure::Workspace {
             needed: req.workspace_words,
@@ -608,7 +636,8 @@ fn animate(
     })?;
     let total = counter.since(t).saturating_sub(read_cost(wav, counter));
     defmt::println!(
-        "measure: animator {=u64} instructions per video frame (front-end, network, output; {=u64} frames)",
+        "measure: {=str}animator {=u64} instructions per video frame (front-end, network, output; {=u64} frames)",
+        label,
         total / frames.max(1),
         frames
     );
@@ -616,7 +645,8 @@ fn animate(
 }
 
 /// Streams the clip through `anim` in [`CHUNK`]s, each phone event pushed before the audio that
-/// reaches its start, then finishes the signal (which resets the animator).
+/// reaches its start (when the model reads phones), then finishes the signal (which resets the
+/// animator).
 fn stream(
     anim: &mut Animator<'_, '_, FFT>,
     wav: Wav<'_>,
@@ -624,7 +654,12 @@ fn stream(
 ) -> Result<(), Failure> {
     let phone = |p: u8| Phone::from_index(usize::from(p)).ok_or(Failure::Phone(p));
     let rate = f64::from(wav.sample_rate);
-    let mut events = events::EVENTS.iter().peekable();
+    let all: &[(u8, f64)] = if anim.model().arch().uses_phones() {
+        events::EVENTS
+    } else {
+        &[]
+    };
+    let mut events = all.iter().peekable();
     let mut pushed = 0usize;
     for_each_chunk(wav, |chunk| {
         while let Some(&&(p, start)) = events.peek() {

@@ -221,6 +221,19 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         fmt(num(s.run, &["best_epoch"]), 0),
         fmt(num(s.run, &["best_val_mse"]), 4),
     );
+    // Training options that change what the network learns, when set.
+    let mut extras = Vec::new();
+    if let Some(q) = num(o, &["quant_noise"]).filter(|&q| q > 0.0) {
+        extras.push(format!(
+            "int8-aware noise of ±{q} int8 steps at the input and every hidden layer (`--quant-noise {q}`)"
+        ));
+    }
+    if let Some(g) = num(o, &["gap_weight"]).filter(|&g| g > 0.0) {
+        extras.push(format!("lip-gap loss weight {g} (`--gap-weight {g}`)"));
+    }
+    if !extras.is_empty() {
+        let _ = writeln!(t, "- {}.", extras.join("; "));
+    }
     match s.convert.and_then(|c| num(c, &["calibration_frames"])) {
         _ if !int8 => {
             let _ = writeln!(t, "- Converted with `speechface convert --quant f32`.\n");
@@ -318,7 +331,8 @@ mod tests {
         let json = |s: &str| -> Value { serde_json::from_str(s).unwrap() };
         let run = json(
             r#"{"options": {"device": "flex", "learning_rate": 0.001, "batch": 128,
-            "epochs": 30, "patience": 5, "samples_per_epoch": 16384, "seed": 7},
+            "epochs": 30, "patience": 5, "samples_per_epoch": 16384, "seed": 7,
+            "quant_noise": 16.0},
             "best_epoch": 22, "best_val_mse": 1.25}"#,
         );
         let pipeline = json(
@@ -355,6 +369,7 @@ mod tests {
                 speechface::crc32(bytes)
             ),
             "seed 7; best epoch 22".into(),
+            "(`--quant-noise 16`)".into(),
             "| PCA-space MSE (px²) | 0.988 |".into(),
             "| 0.4321 | 0.4444 |".into(),
             "calibrated on 1234 training frames".into(),

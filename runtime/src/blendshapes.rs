@@ -39,7 +39,7 @@
 //! | `mouthLowerDown*` | lower lip to chin, shrinking |
 //! | `mouthUpperUp*` | upper lip height, shrinking |
 //!
-//! [`BlendshapeConfig::default`] holds ranges measured on what the shipped models produce on
+//! [`BlendshapeConfig::DEFAULT`] holds ranges measured on what the shipped models produce on
 //! real speech; calibrate them for another face model. A non-finite landmark gives weight 0.
 //!
 //! ```
@@ -153,7 +153,7 @@ pub struct BlendshapeConfig {
     pub upper_up: Ramp,
 }
 
-impl Default for BlendshapeConfig {
+impl BlendshapeConfig {
     /// Ranges measured on what the shipped models produce in their 150 px frame on the 16
     /// bundled real-speech clips (`tiny-audio.sfm`, and `tiny-multimodal.sfm` given the clips'
     /// phones; 3 712 frames, 2026-12-18): zero at the median measure (the 5th percentile for the
@@ -163,8 +163,10 @@ impl Default for BlendshapeConfig {
     /// corner lift −1.2 → 1.6, upper lip 9.5 → 8.5, lower lip 11.5 → 10.5, both lips (the sum
     /// of those zeros) 21.0 → 20.0, lower lip to chin 48.8 → 40.0, upper lip height 11.5 → 10.5;
     /// the funnel/pucker split is a choice, not a measure: 1 → 8 px of lip gap.
-    fn default() -> BlendshapeConfig {
-        let r = |zero, full| Ramp { zero, full };
+    pub const DEFAULT: BlendshapeConfig = {
+        const fn r(zero: f32, full: f32) -> Ramp {
+            Ramp { zero, full }
+        }
         BlendshapeConfig {
             jaw: r(86.3, 94.1),
             open: r(0.7, 19.9),
@@ -178,6 +180,13 @@ impl Default for BlendshapeConfig {
             lower_down: r(48.8, 40.0),
             upper_up: r(11.5, 10.5),
         }
+    };
+}
+
+impl Default for BlendshapeConfig {
+    /// [`BlendshapeConfig::DEFAULT`].
+    fn default() -> BlendshapeConfig {
+        BlendshapeConfig::DEFAULT
     }
 }
 

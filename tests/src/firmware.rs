@@ -29,10 +29,13 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// The model the firmware includes: the shipped multimodal model signed with the demo key
-/// (`firmware-example/signed/`).
-pub fn model_bytes() -> Vec<u8> {
-    std::fs::read(root().join("firmware-example/signed/tiny-multimodal.sfm")).unwrap()
+/// The models the firmware includes, signed with the demo key (`firmware-example/signed/`): the
+/// shipped multimodal model, then the shipped live audio-only model.
+pub const MODELS: [&str; 2] = ["tiny-multimodal.sfm", "tiny-audio-live.sfm"];
+
+/// The signed copy of `name` (one of [`MODELS`]) the firmware includes.
+pub fn model_bytes(name: &str) -> Vec<u8> {
+    std::fs::read(root().join("firmware-example/signed").join(name)).unwrap()
 }
 
 /// The demo public key the firmware checks the model's signature with.
@@ -72,10 +75,17 @@ pub fn events_source() -> String {
     s
 }
 
+fn precision(model: &Model<'_>) -> &'static str {
+    match model.precision() {
+        Precision::Int8 => "int8",
+        Precision::F32 => "f32",
+    }
+}
+
 /// The log the firmware prints (decoded defmt messages, one per line), less the `measure:`
 /// lines, which depend on the machine.
 pub fn expected_log() -> String {
-    let bytes = model_bytes();
+    let bytes = model_bytes(MODELS[0]);
     let model = Model::from_bytes(&bytes).unwrap();
     let audio = clip();
     let mut s = String::new();
@@ -84,10 +94,7 @@ pub fn expected_log() -> String {
         "speechface firmware-example: model \"{}\" ({}, {}), {} bytes",
         model.name(),
         model.arch().name(),
-        match model.precision() {
-            Precision::Int8 => "int8",
-            Precision::F32 => "f32",
-        },
+        precision(&model),
         bytes.len()
     )
     .unwrap();
@@ -109,7 +116,29 @@ pub fn expected_log() -> String {
         fnv1a64(mfsc.iter().flatten().copied())
     )
     .unwrap();
-    let req = speechface_host::runtime::requirements(&model).unwrap();
+    animation_log(&mut s, &model, &audio);
+    // The live model: audio only, as from a microphone.
+    let bytes = model_bytes(MODELS[1]);
+    let live = Model::from_bytes(&bytes).unwrap();
+    Model::from_bytes_signed(&bytes, &key)
+        .expect("the firmware's live model is signed with its key");
+    writeln!(
+        s,
+        "live model \"{}\" ({}, {}), {} bytes, signature verified",
+        live.name(),
+        live.arch().name(),
+        precision(&live),
+        bytes.len()
+    )
+    .unwrap();
+    animation_log(&mut s, &live, &audio);
+    s
+}
+
+/// The animator's lines for `model` on the clip: its requirements, each frame's hashes and servo
+/// duties, and the total (phone events pushed when the model reads phones).
+fn animation_log(s: &mut String, model: &Model<'_>, audio: &speechface_host::wav::Audio) {
+    let req = speechface_host::runtime::requirements(model).unwrap();
     writeln!(
         s,
         "animator: workspace {} B, lookahead {} frames ({} samples)",
@@ -118,15 +147,14 @@ pub fn expected_log() -> String {
         req.lookahead_samples
     )
     .unwrap();
-    let frames = speechface_host::runtime::animate(
-        &model,
-        &audio,
-        &events(),
-        Viewport::IDENTITY,
-        CHUNK,
-        |_| {},
-    )
-    .unwrap();
+    let events = if model.arch().uses_phones() {
+        events()
+    } else {
+        Vec::new()
+    };
+    let frames =
+        speechface_host::runtime::animate(model, audio, &events, Viewport::IDENTITY, CHUNK, |_| {})
+            .unwrap();
     let mut rig = Rig::new(RigConfig::default());
     let mut all = Vec::new();
     for f in &frames {
@@ -148,5 +176,4 @@ pub fn expected_log() -> String {
         all.extend(lm);
     }
     writeln!(s, "done: {} frames, fnv1a64 {}", frames.len(), fnv1a64(all)).unwrap();
-    s
 }

@@ -493,11 +493,12 @@ fn the_mp4_goes_through_ffmpeg_with_the_audio() {
 
 #[test]
 fn the_shipped_models_match_their_cards() {
-    // The audio models are f32: at int8 they pass parity's 0.5 px bound on some frames.
+    // The centred audio model is f32: at int8 it passes parity's 0.5 px bound on some frames;
+    // the live one, trained with int8-aware noise, is int8.
     for (name, arch, precision) in [
         ("tiny-multimodal", Arch::Multimodal, Precision::Int8),
         ("tiny-audio", Arch::Speech, Precision::F32),
-        ("tiny-audio-live", Arch::Speech, Precision::F32),
+        ("tiny-audio-live", Arch::Speech, Precision::Int8),
     ] {
         let bytes = std::fs::read(model_path(&format!("{name}.sfm"))).unwrap();
         let m = Model::from_bytes(&bytes).unwrap();

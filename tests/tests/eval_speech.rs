@@ -114,12 +114,13 @@ fn the_live_model_waits_at_most_60_ms_and_gives_the_benchmarks_figures() {
     assert!(!live.reads_phones);
     assert_eq!(live.lookahead_ms, 57.5);
     assert_eq!(counts(&live.pooled), [56, 31, 278]);
-    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18.
+    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18 (the int8 model trained with
+    // --quant-noise 16).
     let p = &live.pooled;
-    assert_eq!(value(p.pbm_closed.value), 18.0 / 56.0);
+    assert_eq!(value(p.pbm_closed.value), 22.0 / 56.0);
     assert_eq!(value(p.pauses_closed.value), 28.0 / 31.0);
     assert_eq!(value(p.class_agreement.value), 160.0 / 278.0);
-    assert!((value(p.auc.value) - 0.82).abs() < 0.005);
+    assert!((value(p.auc.value) - 0.88).abs() < 0.005);
     assert_eq!(live.best_lag_median_ms, Some(-10.0));
 }
 

@@ -4,7 +4,7 @@
 //! `firmware-example/expected/qemu.txt`). Re-bless: `SPEECHFACE_BLESS=1 cargo test -p
 //! speechface-tests --test firmware_snapshot`.
 
-use speechface_tests::firmware::{events_source, expected_log, root};
+use speechface_tests::firmware::{MODELS, events_source, expected_log, root};
 use speechface_tests::{check_file, data};
 
 #[test]
@@ -35,30 +35,42 @@ fn the_expected_firmware_log_is_what_the_host_runtime_computes() {
         log.contains(&format!("mfsc grid 16 kHz: 310 frames, fnv1a64 {hash}\n")),
         "the firmware must print the golden MFSC hash {hash}"
     );
-    // One line per video frame of the 3.10 s clip.
-    assert_eq!(log.lines().filter(|l| l.starts_with("frame ")).count(), 78);
+    // One line per video frame of the 3.10 s clip, for each of the two models.
+    assert_eq!(
+        log.lines().filter(|l| l.starts_with("frame ")).count(),
+        2 * 78
+    );
+    assert_eq!(
+        log.lines()
+            .filter(|l| l.starts_with("done: 78 frames"))
+            .count(),
+        2
+    );
+    assert!(log.contains("\nlive model \"tiny audio-only live"), "{log}");
 }
 
 #[test]
-fn the_firmware_s_signed_model_is_the_shipped_one_signed_with_the_demo_key() {
-    // `firmware-example/signed/sign.sh` makes it; after regenerating the shipped models, run it.
+fn the_firmware_s_signed_models_are_the_shipped_ones_signed_with_the_demo_key() {
+    // `firmware-example/signed/sign.sh` makes them; after regenerating the shipped models, run it.
     let dir = root().join("firmware-example/signed");
-    let shipped = std::fs::read(root().join("models/tiny-multimodal.sfm")).unwrap();
-    let signed = speechface_host::signing::sign(
-        &shipped,
-        std::path::Path::new("tiny-multimodal.sfm"),
-        &dir.join("demo.secret"),
-    )
-    .unwrap();
-    let committed = std::fs::read(dir.join("tiny-multimodal.sfm")).unwrap();
-    assert!(
-        committed == signed,
-        "firmware-example/signed/tiny-multimodal.sfm is stale: run firmware-example/signed/sign.sh"
-    );
-    speechface_host::signing::verify(
-        &committed,
-        std::path::Path::new("tiny-multimodal.sfm"),
-        &dir.join("demo.public"),
-    )
-    .unwrap();
+    for name in MODELS {
+        let shipped = std::fs::read(root().join("models").join(name)).unwrap();
+        let signed = speechface_host::signing::sign(
+            &shipped,
+            std::path::Path::new(name),
+            &dir.join("demo.secret"),
+        )
+        .unwrap();
+        let committed = std::fs::read(dir.join(name)).unwrap();
+        assert!(
+            committed == signed,
+            "firmware-example/signed/{name} is stale: run firmware-example/signed/sign.sh"
+        );
+        speechface_host::signing::verify(
+            &committed,
+            std::path::Path::new(name),
+            &dir.join("demo.public"),
+        )
+        .unwrap();
+    }
 }
