@@ -188,7 +188,12 @@ fn precision(model: &Model<'_>) -> &'static str {
 /// The live audio-only model on the same clip, from the audio alone (no phone events), in the
 /// same workspace once the multimodal model is done with it.
 #[inline(never)]
-fn live(key: &[u8; 32], wav: Wav<'_>, workspace: &mut [u32], counter: &Counter) -> Result<(), Failure> {
+fn live(
+    key: &[u8; 32],
+    wav: Wav<'_>,
+    workspace: &mut [u32],
+    counter: &Counter,
+) -> Result<(), Failure> {
     let model = Model::from_bytes_signed(LIVE_MODEL, key)?;
     defmt::println!(
         "live model \"{=str}\" ({=str}, {=str}), {=usize} bytes, signature verified",
