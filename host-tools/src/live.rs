@@ -155,9 +155,10 @@ impl<R: Read> Source for RawPcm<R> {
     }
 }
 
-/// Another [`Source`] handed out no faster than real time.
+/// Another [`Source`], handed out no faster than real time when `realtime` is set.
 struct Paced<S> {
     inner: S,
+    realtime: bool,
     start: Instant,
     pushed: u64,
 }
@@ -173,14 +174,16 @@ impl<S: Source> Source for Paced<S> {
         self.inner.total_samples()
     }
     fn next(&mut self, n: usize) -> Result<Samples<'_>, Error> {
-        // A chunk is handed over once it would have been recorded.
-        let due = Duration::from_secs_f64(
-            (self.pushed + n as u64) as f64 / f64::from(self.inner.sample_rate().max(1)),
-        );
-        if let Some(wait) = due.checked_sub(self.start.elapsed()) {
-            std::thread::sleep(wait);
+        if self.realtime {
+            // A chunk is handed over once it would have been recorded.
+            let due = Duration::from_secs_f64(
+                (self.pushed + n as u64) as f64 / f64::from(self.inner.sample_rate().max(1)),
+            );
+            if let Some(wait) = due.checked_sub(self.start.elapsed()) {
+                std::thread::sleep(wait);
+            }
+            self.pushed += n as u64;
         }
-        self.pushed += n as u64;
         self.inner.next(n)
     }
 }
@@ -255,56 +258,30 @@ pub fn live(model_path: &Path, input: &Input, opts: &Options) -> Result<Summary,
             Err(e) => failed = Some(e),
         }
     };
-    let seen = match input {
-        Input::Wav(path) => {
-            let source = runtime::Streamed::new(crate::wav::Reader::open(path)?);
-            if opts.realtime {
-                let mut paced = Paced {
-                    inner: source,
-                    start: Instant::now(),
-                    pushed: 0,
-                };
-                runtime::animate_from(
-                    &model,
-                    &mut paced,
-                    &events,
-                    Viewport::IDENTITY,
-                    chunk,
-                    |_| {},
-                    &mut send,
-                )?
-            } else {
-                let mut source = source;
-                runtime::animate_from(
-                    &model,
-                    &mut source,
-                    &events,
-                    Viewport::IDENTITY,
-                    chunk,
-                    |_| {},
-                    &mut send,
-                )?
-            }
-        }
-        Input::Stdin => {
-            let mut source = RawPcm {
-                reader: std::io::stdin().lock(),
-                rate,
-                bytes: Vec::new(),
-                samples: Vec::new(),
-                path: PathBuf::from("<standard input>"),
-            };
-            runtime::animate_from(
-                &model,
-                &mut source,
-                &events,
-                Viewport::IDENTITY,
-                chunk,
-                |_| {},
-                &mut send,
-            )?
-        }
+    let mut source: Box<dyn Source> = match input {
+        Input::Wav(path) => Box::new(Paced {
+            inner: runtime::Streamed::new(crate::wav::Reader::open(path)?),
+            realtime: opts.realtime,
+            start: Instant::now(),
+            pushed: 0,
+        }),
+        Input::Stdin => Box::new(RawPcm {
+            reader: std::io::stdin().lock(),
+            rate,
+            bytes: Vec::new(),
+            samples: Vec::new(),
+            path: PathBuf::from("<standard input>"),
+        }),
     };
+    let seen = runtime::animate_from(
+        &model,
+        &mut source,
+        &events,
+        Viewport::IDENTITY,
+        chunk,
+        |_| {},
+        &mut send,
+    )?;
     if let Some(e) = failed {
         return Err(net(format!("sending failed after {frames} frames ({e})")));
     }

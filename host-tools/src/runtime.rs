@@ -93,6 +93,22 @@ pub trait Source {
     fn next(&mut self, n: usize) -> Result<Samples<'_>, Error>;
 }
 
+/// A boxed source (a choice of sources made at run time) is a source.
+impl<S: Source + ?Sized> Source for Box<S> {
+    fn path(&self) -> &Path {
+        (**self).path()
+    }
+    fn sample_rate(&self) -> u32 {
+        (**self).sample_rate()
+    }
+    fn total_samples(&self) -> u64 {
+        (**self).total_samples()
+    }
+    fn next(&mut self, n: usize) -> Result<Samples<'_>, Error> {
+        (**self).next(n)
+    }
+}
+
 /// A recording in memory as a [`Source`].
 pub struct InMemory<'a> {
     audio: &'a Audio,
