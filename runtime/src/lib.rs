@@ -69,6 +69,11 @@
     )
 )]
 
+/// The README's Rust snippet, compiled as a doctest (`cargo test --doc`).
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+struct ReadmeSnippets;
+
 pub mod animator;
 pub mod blendshapes;
 mod crc;
