@@ -349,5 +349,41 @@ mod tests {
         assert_eq!(sf_output_frames(), 0);
         assert_eq!(sf_push_phone(99, 0.0), -1);
         assert!(error().contains("99"));
+
+        // A model that reads phones: events pushed before the audio that reaches them.
+        let mm_bytes = include_bytes!("../../models/tiny-multimodal.sfm");
+        put(mm_bytes);
+        assert_eq!(sf_load(), 0);
+        assert_eq!(sf_reads_phones(), 1);
+        let events = [(39u32, 0.0), (15, 0.1), (17, 0.18), (26, 0.3), (0, 0.4)];
+        for &(p, t) in &events {
+            assert_eq!(sf_push_phone(p, t), 0);
+        }
+        assert_eq!(sf_push_phone(0, 0.2), -1, "out of order");
+        assert!(error().contains("refused"), "{}", error());
+        let b: Vec<u8> = tone.iter().flat_map(|v| v.to_le_bytes()).collect();
+        put(&b);
+        let n = sf_push_i16() + sf_finish();
+        assert_eq!(n, 13);
+        let model = Model::from_bytes(mm_bytes).unwrap();
+        let req = Animator::<FFT>::requirements(&model);
+        let mut ws = vec![0u32; req.workspace_words];
+        let mut a = Animator::<FFT>::new(&model, &mut ws).unwrap();
+        for &(p, t) in &events {
+            a.push_phone(Phone::from_index(p as usize).unwrap(), t)
+                .unwrap();
+        }
+        let mut want = Vec::new();
+        a.push_i16(&tone, |f| record(&mut want, &config, f));
+        a.finish(|f| record(&mut want, &config, f));
+        let got = state().output.clone();
+        assert_eq!(got.len(), want.len());
+        assert!(
+            got.iter()
+                .zip(&want)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        // The phones reach the frames: the one at 0.3 s is p (index 26).
+        assert_eq!(got[7 * FRAME_FLOATS + 1], 26.0);
     }
 }
