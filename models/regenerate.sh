@@ -32,44 +32,35 @@ SYNTH=(corpus synth --preset grid --speakers 12 --seed 1 --text varied --rest cl
 TRAIN=(--arch speech --preset tiny --epochs 300 --patience 60 --samples-per-epoch 16384 --seed 1)
 "$B" "${SYNTH[@]}"
 "$B" corpus import "$V/raw" --format grid --out "$V/corpus"
-"$B" corpus prepare "$V/corpus" --windows 28,11,5 --out "$V/prepared-mm"
-MM=(--arch multimodal --preset tiny --epochs 100 --patience 20 --samples-per-epoch 16384 --seed 1)
-name=tiny-multimodal
-"$B" train "$V/prepared-mm" "${MM[@]}" --out "$V/run-multimodal"
-"$B" eval "$V/prepared-mm" --run "$V/run-multimodal" --out "$V/$name-eval"
-"$B" convert "$V/run-multimodal" --pipeline "$V/prepared-mm" --out "models/$name.sfm" \
-    --name "tiny multimodal, varied-text synthetic corpus, 16 kHz" --report "$WORK/$name-convert.json"
-"$B" parity "models/$name.sfm" --reference "$V/run-multimodal" --data "$V/prepared-mm" \
-    --report "$WORK/$name-parity.json"
-"$B" card "models/$name.sfm" --run "$V/run-multimodal" --eval "$V/$name-eval.json" \
-    --parity "$WORK/$name-parity.json" --convert "$WORK/$name-convert.json" \
-    --command "models/regenerate.sh (speechface ${SYNTH[*]}; corpus import; corpus prepare --windows 28,11,5; train ${MM[*]}; then eval, convert, parity, card)" \
-    --out "models/$name.md"
-"$B" corpus prepare "$V/corpus" --windows 28,11,1 --out "$V/prepared"
-"$B" corpus prepare "$V/corpus" --windows 28,11,1 --lookahead-ms 60 --out "$V/prepared-live"
-for pair in audio:prepared audio-live:prepared-live; do
-    kind=${pair%%:*}
-    prep="$V/${pair##*:}"
-    run="$V/run-$kind"
-    name=tiny-$kind
-    case $kind in
-        # f32: at int8 this saturated network passes the 0.5 px parity bound on some frames
-        # (0.83 px at most, 0.04 px on average; docs/training.md).
-        audio) label="tiny audio-only"; extra=(); quant=(--quant f32); look="" ;;
-        # int8-aware noise brings the live one within the bound (0.49 px; 1.00 without).
-        audio-live) label="tiny audio-only live (57.5 ms lookahead)"; extra=(--quant-noise 16); quant=(); look=" --lookahead-ms 60" ;;
-    esac
-    "$B" train "$prep" "${TRAIN[@]}" "${extra[@]}" --out "$run"
+# One shipped model: NAME PREPARED LABEL PREPARE-NOTE CONVERT-ARGS -- TRAIN-ARGS…: train, evaluate on
+# the test speaker, convert, check parity, write the card (its command line says how it was made).
+ship() {
+    local name=$1 prep=$2 label=$3 note=$4 quant=$5
+    shift 6
+    local run="$V/run-${name#tiny-}"
+    "$B" train "$prep" "$@" --out "$run"
     "$B" eval "$prep" --run "$run" --out "$V/$name-eval"
-    "$B" convert "$run" --pipeline "$prep" --out "models/$name.sfm" "${quant[@]}" \
+    # shellcheck disable=SC2086 # $quant is empty or one option and its value
+    "$B" convert "$run" --pipeline "$prep" --out "models/$name.sfm" $quant \
         --name "$label, varied-text synthetic corpus, 16 kHz" --report "$WORK/$name-convert.json"
     "$B" parity "models/$name.sfm" --reference "$run" --data "$prep" \
         --report "$WORK/$name-parity.json"
     "$B" card "models/$name.sfm" --run "$run" --eval "$V/$name-eval.json" \
         --parity "$WORK/$name-parity.json" --convert "$WORK/$name-convert.json" \
-        --command "models/regenerate.sh (speechface ${SYNTH[*]}; corpus import; corpus prepare --windows 28,11,1$look; train ${TRAIN[*]}${extra[*]:+ ${extra[*]}}; then eval, convert${quant[*]:+ ${quant[*]}}, parity, card)" \
+        --command "models/regenerate.sh (speechface ${SYNTH[*]}; corpus import; corpus prepare $note; train $*; then eval, convert${quant:+ $quant}, parity, card)" \
         --out "models/$name.md"
-done
+}
+"$B" corpus prepare "$V/corpus" --windows 28,11,5 --out "$V/prepared-mm"
+"$B" corpus prepare "$V/corpus" --windows 28,11,1 --out "$V/prepared"
+"$B" corpus prepare "$V/corpus" --windows 28,11,1 --lookahead-ms 60 --out "$V/prepared-live"
+ship tiny-multimodal "$V/prepared-mm" "tiny multimodal" "--windows 28,11,5" "" -- \
+    --arch multimodal --preset tiny --epochs 100 --patience 20 --samples-per-epoch 16384 --seed 1
+# f32: at int8 this saturated network passes the 0.5 px parity bound on some frames (0.83 px at
+# most, 0.04 px on average; docs/training.md).
+ship tiny-audio "$V/prepared" "tiny audio-only" "--windows 28,11,1" "--quant f32" -- "${TRAIN[@]}"
+# int8-aware noise brings the live one within the bound (0.49 px; 1.00 without).
+ship tiny-audio-live "$V/prepared-live" "tiny audio-only live (57.5 ms lookahead)" \
+    "--windows 28,11,1 --lookahead-ms 60" "" -- "${TRAIN[@]}" --quant-noise 16
 # The firmware example's signed copies (firmware-example/signed/sign.sh does the same).
 for name in tiny-multimodal tiny-audio-live; do
     "$B" sign "models/$name.sfm" --key firmware-example/signed/demo.secret \
