@@ -16,7 +16,7 @@
 //! # Signed models
 //! CRC-32 catches damage; a signature says who made the file. `speechface sign` sets
 //! [`FLAG_SIGNED`] and appends an Ed25519 signature (RFC 8032) of the header and payload. A
-//! device that requires it loads with [`Model::from_bytes_signed`] (cargo feature
+//! device that requires it loads with `Model::from_bytes_signed` (cargo feature
 //! `signatures`), which refuses unsigned files, other keys' signatures and any byte changed
 //! after signing — also when the changer fixed the checksum. [`Model::from_bytes`] loads signed
 //! files too, checking only the checksum.
@@ -308,7 +308,8 @@ impl<'a> Model<'a> {
     }
 
     /// Checks and opens a model file (the bytes of a `.sfm`). A signed file loads too: its
-    /// signature is not checked (use [`Model::from_bytes_signed`] to require it).
+    /// signature is not checked (`Model::from_bytes_signed`, with the cargo feature
+    /// `signatures`, requires it).
     pub fn from_bytes(bytes: &'a [u8]) -> Result<Model<'a>, Error> {
         let (signed, _) = split(bytes)?;
         let stored = u32_le(signed, 12).unwrap_or(0);
