@@ -188,19 +188,37 @@ fn the_lip_gap_weight_changes_the_loss_and_is_recorded() {
     let _turn = exclusive();
     let grid = fixtures::prepared_grid("gap");
     let prep = &grid.prep;
-    let (plain, weighted) = (tempdir("gap-plain"), tempdir("gap-weighted"));
+    let (_, _, run) = trains_otherwise(prep, "gap", |o| o.gap_weight = 4.0);
+    assert_eq!(run["options"]["gap_weight"], 4.0);
+}
+
+/// Two 2-epoch speech trainings with one seed, the second with `change`: its losses are finite
+/// and differ from the first's. Returns the second's run folder, summary and `run.json`.
+fn trains_otherwise(
+    prep: &std::path::Path,
+    name: &str,
+    change: impl FnOnce(&mut TrainOptions),
+) -> (
+    fixtures::Scratch,
+    speechface_host::train::training::TrainSummary,
+    serde_json::Value,
+) {
+    let (plain, changed) = (
+        tempdir(&format!("{name}-plain")),
+        tempdir(&format!("{name}-changed")),
+    );
     let a = train(prep, &plain, &opts(Arch::Speech, 2), false, false).unwrap();
     let mut o = opts(Arch::Speech, 2);
-    o.gap_weight = 4.0;
-    let b = train(prep, &weighted, &o, false, false).unwrap();
+    change(&mut o);
+    let b = train(prep, &changed, &o, false, false).unwrap();
     let mses = |s: &speechface_host::train::training::TrainSummary| -> Vec<f64> {
         s.log.iter().map(|e| e.train_mse).collect()
     };
     assert!(mses(&b).iter().all(|m| m.is_finite()));
     assert_ne!(mses(&a), mses(&b), "the same seed trains otherwise");
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(weighted.join("run.json")).unwrap()).unwrap();
-    assert_eq!(run["options"]["gap_weight"], 4.0);
+    let run =
+        serde_json::from_str(&std::fs::read_to_string(changed.join("run.json")).unwrap()).unwrap();
+    (changed, b, run)
 }
 
 #[test]
@@ -216,18 +234,7 @@ fn quant_noise_takes_the_converters_steps_acts_in_training_only_and_is_recorded(
     assert!(quant_noise(&p, &config, 0.0).is_none(), "0: no noise");
     let noise = quant_noise(&p, &config, 0.5).unwrap();
 
-    let (plain, noisy) = (tempdir("qnoise-plain"), tempdir("qnoise-noisy"));
-    let a = train(prep, &plain, &opts(Arch::Speech, 2), false, false).unwrap();
-    let mut o = opts(Arch::Speech, 2);
-    o.quant_noise = 0.5;
-    let b = train(prep, &noisy, &o, false, false).unwrap();
-    let mses = |s: &speechface_host::train::training::TrainSummary| -> Vec<f64> {
-        s.log.iter().map(|e| e.train_mse).collect()
-    };
-    assert!(mses(&b).iter().all(|m| m.is_finite()));
-    assert_ne!(mses(&a), mses(&b), "the same seed trains otherwise");
-    let run: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(noisy.join("run.json")).unwrap()).unwrap();
+    let (noisy, b, run) = trains_otherwise(prep, "qnoise", |o| o.quant_noise = 0.5);
     assert_eq!(run["options"]["quant_noise"], 0.5);
 
     // The steps are the converter's: its input scale from the same calibration windows, the
