@@ -3,7 +3,7 @@
 //
 //   import { Speechface } from "./speechface.js";
 //   const sf = await Speechface.load(wasmBytes, modelBytes);
-//   for (const f of sf.pushI16(int16Samples)) draw(f.landmarks, f.blendshapes);
+//   for (const f of sf.pushI16(int16Samples)) draw(f.landmarks, f.blendshapes, f.viseme);
 //   sf.finish();
 //
 // Samples must be mono at the model's rate (`sf.sampleRate`, 16 kHz for the shipped models);
@@ -17,7 +17,45 @@ export const BLENDSHAPES = [
   "mouthUpperUpRight",
 ];
 
+/** The OVR visemes, in the order of the weights (speechface::visemes::NAMES). */
+export const VISEMES = [
+  "sil", "PP", "FF", "TH", "DD", "kk", "CH", "SS", "nn", "RR", "aa", "E", "ih", "oh", "ou",
+];
+
 const LANDMARKS = 36;
+
+/**
+ * The samples of a 16-bit PCM WAV file (an ArrayBuffer or typed array): `{ rate, channels,
+ * samples }`, `samples` an Int16Array interleaved as stored. Throws, naming what is wrong, for
+ * anything else. Browsers' `decodeAudioData` divides positive samples by 32767 and negative
+ * ones by 32768, which is not what the runtime does (every sample / 32768): read WAVs with this
+ * to compute what the host and the device compute.
+ */
+export function readWav(bytes) {
+  const b = new Uint8Array(bytes.buffer ?? bytes, bytes.byteOffset ?? 0, bytes.byteLength);
+  const v = new DataView(b.buffer, b.byteOffset, b.byteLength);
+  const tag = (at) => String.fromCharCode(...b.subarray(at, at + 4));
+  if (b.length < 12 || tag(0) !== "RIFF" || tag(8) !== "WAVE") throw new Error("not a WAV file");
+  let at = 12, fmt = null;
+  while (at + 8 <= b.length) {
+    const id = tag(at), size = v.getUint32(at + 4, true);
+    if (id === "fmt ") {
+      fmt = { format: v.getUint16(at + 8, true), channels: v.getUint16(at + 10, true),
+        rate: v.getUint32(at + 12, true), bits: v.getUint16(at + 22, true) };
+    } else if (id === "data") {
+      if (!fmt) throw new Error("WAV data before its format chunk");
+      if (fmt.bits !== 16 || (fmt.format !== 1 && fmt.format !== 0xfffe)) {
+        throw new Error(`WAV of ${fmt.bits}-bit samples (format ${fmt.format}): 16-bit PCM only`);
+      }
+      const end = Math.min(b.length, at + 8 + size) & ~1;
+      const samples = new Int16Array((end - at - 8) / 2);
+      for (let i = 0; i < samples.length; i++) samples[i] = v.getInt16(at + 8 + 2 * i, true);
+      return { rate: fmt.rate, channels: fmt.channels, samples };
+    }
+    at += 8 + size + (size & 1);
+  }
+  throw new Error("WAV without a data chunk");
+}
 
 export class Speechface {
   /** Instantiates the module and loads a model file (an ArrayBuffer or typed array). */
@@ -96,12 +134,18 @@ export class Speechface {
     for (let i = total - made; i < total; i++) {
       const f = all.subarray(i * per, (i + 1) * per);
       const index = f[0];
+      const shapes = 2 + 2 * LANDMARKS, visemes = shapes + BLENDSHAPES.length;
+      const weights = Float32Array.from(f.subarray(visemes, visemes + VISEMES.length));
+      let best = 0;
+      weights.forEach((w, k) => { if (w > weights[best]) best = k; });
       frames.push({
         index,
         time: (index + 0.5) / this.fps,
         phone: f[1],
-        landmarks: Float32Array.from(f.subarray(2, 2 + 2 * LANDMARKS)),
-        blendshapes: Float32Array.from(f.subarray(2 + 2 * LANDMARKS)),
+        landmarks: Float32Array.from(f.subarray(2, shapes)),
+        blendshapes: Float32Array.from(f.subarray(shapes, visemes)),
+        visemes: weights,
+        viseme: VISEMES[best],
       });
     }
     this.x.sf_clear_output();

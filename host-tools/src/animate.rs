@@ -7,14 +7,15 @@
 //!
 //! Outputs in the output folder:
 //! - `landmarks.csv`: `frame,time,x0,y0,…,x35,y35`, time in seconds at the frame's centre;
-//! - `landmarks.json`: the same with the phone, PCA parameters and blendshape weights of each
-//!   frame, and the model, input and timing;
+//! - `landmarks.json`: the same with the phone, PCA parameters, blendshape weights and
+//!   frame-by-frame viseme weights ([`speechface::visemes`], with the strongest as `viseme`) of
+//!   each frame, and the model, input and timing;
 //! - `blendshapes.csv`: `frame,time,jawOpen,…,mouthUpperUpRight`, the ARKit mouth and jaw
 //!   weights in `[0, 1]` ([`speechface::blendshapes`], computed by the runtime);
 //! - `animation.gif` (and `animation.mp4` with the audio, where `ffmpeg` is installed): the
 //!   lower face as outlines, with the time, phone and viseme;
 //! - `pca.png`: the PCA parameters and the inner-lip gap over time, phones marked;
-//! - `visemes.csv` when asked for ([`crate::visemes`]).
+//! - `visemes.csv` when asked for (`--visemes phones|landmarks|stream`, [`crate::visemes`]).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -123,17 +124,21 @@ struct JsonFrame<'a> {
     phone: &'a str,
     pca: &'a [f32],
     landmarks: &'a [[f32; 2]],
-    blendshapes: Named<'a>,
+    blendshapes: Named<'a, { speechface::blendshapes::COUNT }>,
+    /// The runtime's frame-by-frame visemes (as the browser and devices compute them).
+    visemes: Named<'a, { speechface::visemes::COUNT }>,
+    viseme: &'a str,
 }
 
-/// Blendshape weights as a JSON object keyed by their ARKit names, in their order.
-struct Named<'a>(&'a [f32; speechface::blendshapes::COUNT]);
+/// Weights as a JSON object keyed by their names (blendshapes' ARKit names, visemes' OVR
+/// names), in their order.
+struct Named<'a, const N: usize>(&'static [&'static str; N], &'a [f32; N]);
 
-impl Serialize for Named<'_> {
+impl<const N: usize> Serialize for Named<'_, N> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap as _;
-        let mut m = s.serialize_map(Some(self.0.len()))?;
-        for (name, v) in speechface::blendshapes::NAMES.iter().zip(self.0) {
+        let mut m = s.serialize_map(Some(N))?;
+        for (name, v) in self.0.iter().zip(self.1) {
             m.serialize_entry(name, v)?;
         }
         m.end()
@@ -321,7 +326,7 @@ fn compute_with(
     let keep = opts.keep_frames;
     let landmark_visemes = opts.visemes == Some(Source::Landmarks);
     let mut raw = Vec::with_capacity(if landmark_visemes { expected } else { 0 });
-    let mut phone_weights = Vec::new();
+    let mut frame_weights = Vec::new();
     let k = model.dims().components;
     let mut frames = Vec::with_capacity(if keep { expected } else { 0 });
     let (mut times, mut gap) = (Vec::with_capacity(expected), Vec::with_capacity(expected));
@@ -347,12 +352,13 @@ fn compute_with(
             };
             let w = match (opts.visemes, &segments) {
                 (Some(Source::Phones), Some(s)) => visemes::from_phones(s, &[f.time]).pop(),
+                (Some(Source::Stream), _) => Some(f.visemes),
                 _ => None,
             };
             if failed.is_none() {
                 failed = sink(&head, &f, phone, w.as_ref()).err();
             }
-            phone_weights.extend(w);
+            frame_weights.extend(w);
             times.push(f.time);
             gap.push(inner_gap(&f.landmarks) / scale);
             pca.extend_from_slice(&f.pca);
@@ -380,7 +386,7 @@ fn compute_with(
     }
 
     let visemes = opts.visemes.map(|source| match source {
-        Source::Phones => phone_weights,
+        Source::Phones | Source::Stream => frame_weights,
         Source::Landmarks => visemes::from_measures(&raw, fps),
     });
     Ok(Computed {
@@ -490,7 +496,9 @@ pub fn run(
                 phone: phone.name(),
                 pca: &f.pca,
                 landmarks: &f.landmarks,
-                blendshapes: Named(&f.blendshapes),
+                blendshapes: Named(&speechface::blendshapes::NAMES, &f.blendshapes),
+                visemes: Named(&speechface::visemes::NAMES, &f.visemes),
+                viseme: speechface::visemes::NAMES[visemes::strongest(&f.visemes)],
             };
             serde_json::to_writer(&mut *j, &frame).map_err(|e| Error::Output {
                 path: json.clone(),

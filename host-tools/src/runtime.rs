@@ -65,6 +65,9 @@ pub struct AnimatedFrame {
     /// ARKit blendshape weights ([`speechface::blendshapes`], default ranges), in
     /// [`speechface::blendshapes::NAMES`] order.
     pub blendshapes: [f32; speechface::blendshapes::COUNT],
+    /// OVR viseme weights, frame by frame ([`speechface::visemes::LipVisemes`], default
+    /// ranges), in [`speechface::visemes::NAMES`] order.
+    pub visemes: speechface::visemes::Weights,
 }
 
 /// Phone events (start times, `sil` for gaps and the end) from labelled segments.
@@ -242,6 +245,8 @@ pub fn animate_from(
         let mut ws = vec![0u32; req.workspace_words];
         let mut anim = Animator::<N>::new(model, &mut ws).map_err(rt)?;
         anim.set_viewport(viewport);
+        let shapes = speechface::blendshapes::BlendshapeConfig::default();
+        let mut lips = speechface::visemes::LipVisemes::new(shapes, f64::from(cfg.fps));
         let mut keep = |f: &speechface::animator::AnimFrame<'_>| {
             on_frame(AnimatedFrame {
                 index: f.index,
@@ -249,7 +254,8 @@ pub fn animate_from(
                 phone: f.phone,
                 pca: f.pca.to_vec(),
                 landmarks: *f.landmarks,
-                blendshapes: f.blendshapes(&speechface::blendshapes::BlendshapeConfig::default()),
+                blendshapes: f.blendshapes(&shapes),
+                visemes: f.visemes(&mut lips),
             })
         };
         let rate = f64::from(rate);

@@ -12,6 +12,9 @@
 //!   range), matched to the lip visemes `PP FF ih E aa oh ou` (the middle of a closure longer
 //!   than 300 ms, beyond 100 ms from its ends, is rest: `sil`). The visemes that differ by tongue or teeth (`TH DD kk CH SS nn RR`) have
 //!   no lip shape of their own, so landmarks never give them: prefer phones when you have them.
+//! - **stream**: the runtime's frame-by-frame form of the landmark reading
+//!   ([`speechface::visemes`]), which needs no whole clip: what the browser page, the Python
+//!   package and a device compute, and what every frame of `landmarks.json` carries.
 
 use std::path::Path;
 
@@ -26,20 +29,21 @@ use speechface::landmarks::{
 };
 
 /// Number of visemes.
-pub const VISEME_COUNT: usize = 15;
+pub const VISEME_COUNT: usize = speechface::visemes::COUNT;
 
-/// The visemes, in the OVR order.
-pub const NAMES: [&str; VISEME_COUNT] = [
-    "sil", "PP", "FF", "TH", "DD", "kk", "CH", "SS", "nn", "RR", "aa", "E", "ih", "oh", "ou",
-];
+/// The visemes, in the OVR order (the runtime's [`speechface::visemes::NAMES`]).
+pub use speechface::visemes::NAMES;
 
 /// Where viseme weights come from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Source {
     /// From the phone labels.
     Phones,
-    /// From the predicted landmarks.
+    /// From the predicted landmarks, read over the whole clip (relative to its own range).
     Landmarks,
+    /// From the predicted landmarks frame by frame, as the browser, Python and devices compute
+    /// them ([`speechface::visemes::LipVisemes`]; relative to the calibrated blendshape ranges).
+    Stream,
 }
 
 /// Weights of the 15 visemes at one frame.
@@ -97,31 +101,9 @@ fn normalised(w: [f64; VISEME_COUNT]) -> Weights {
     out
 }
 
-/// The lip visemes and their targets in (openness, width) over a clip, as the articulatory
-/// model of the synthetic corpus ([`crate::synth::face`]) draws them in running speech: its
-/// opening 1 is a real speaker's 95th-percentile gap, so a viseme's openness is its opening
-/// target, with coarticulation's measured lift for `PP` (0.03) and `FF` (0.2: the class medians
-/// of the GRID-like corpus's training faces); its width ±1 is ±2.5 sd of the mouth width, about
-/// ±0.76 of the 5–95% range (3.29 sd), so a viseme's width is 0.76 × its width target (`ih` from
-/// `ih iy`, `E` from `eh`, `oh` from `ao ow oy`, `ou` from `uw`).
-pub const LIP_TARGETS: [(&str, f64, f64); 7] = [
-    ("PP", 0.03, 0.0),
-    ("FF", 0.2, 0.0),
-    ("ih", 0.3, 0.45),
-    ("E", 0.55, 0.27),
-    ("aa", 0.9, 0.0),
-    ("oh", 0.6, -0.55),
-    ("ou", 0.3, -0.72),
-];
-
-/// How far apart (in openness/width units) two targets must be to be told apart.
-const SPREAD: f64 = 0.12;
-
-/// A closure that lasts longer than this is rest (`sil`) in its middle, s.
-pub const REST_AFTER_S: f64 = 0.300;
-
-/// The ends of a long closure stay `PP` for this long (the bilabial that closes or opens it), s.
-pub const BILABIAL_S: f64 = 0.100;
+// The lip visemes' targets and the rest rule: one definition, in the runtime, whose streaming
+// form (`speechface::visemes::LipVisemes`) reads them frame by frame.
+pub use speechface::visemes::{BILABIAL_S, LIP_TARGETS, REST_AFTER_S, SPREAD};
 
 /// The `q` quantile of `v` (nearest rank), 0 when empty.
 fn quantile(v: &[f64], q: f64) -> f64 {

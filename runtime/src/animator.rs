@@ -119,6 +119,12 @@ impl AnimFrame<'_> {
     ) -> [f32; crate::blendshapes::COUNT] {
         crate::blendshapes::weights(config, self.landmarks, self.viewport.scale)
     }
+
+    /// The frame's OVR viseme weights from a [`LipVisemes`](crate::visemes::LipVisemes) that
+    /// has seen the frames before it (and only them), whatever the viewport.
+    pub fn visemes(&self, visemes: &mut crate::visemes::LipVisemes) -> crate::visemes::Weights {
+        visemes.push(self.landmarks, self.viewport.scale)
+    }
 }
 
 /// Streaming animator for an FFT of `N` points (512 for 25 ms windows at 16 kHz; see

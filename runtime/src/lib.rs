@@ -10,7 +10,8 @@
 //! events into landmark frames; and the alphabets shared with the host: the 41-symbol phone
 //! inventory ([`phones`]) and the 36 lower-face landmarks ([`landmarks`]); [`rig`], which turns
 //! landmarks into rate-limited actuator commands (jaw, lip width, lip corners); and
-//! [`blendshapes`], which turns them into ARKit-named mouth and jaw weights for avatars.
+//! [`blendshapes`], which turns them into ARKit-named mouth and jaw weights for avatars, and
+//! [`visemes`], into OVR visemes frame by frame.
 //! The same code computes the training features on the host (crate `speechface-host`) and the
 //! inference features on the device, so the network sees on the device what it saw in training.
 //!
@@ -86,6 +87,7 @@ pub mod network;
 pub mod phones;
 pub mod quant;
 pub mod rig;
+pub mod visemes;
 
 pub use crc::crc32;
 pub use error::Error;

@@ -336,6 +336,72 @@ fn the_audio_only_model_animates_without_phones() {
 }
 
 #[test]
+fn stream_visemes_are_the_runtimes_frame_by_frame_reading_in_every_output() {
+    // `--visemes stream`: visemes.csv, landmarks.json's `visemes` and a LipVisemes fed the
+    // landmarks agree; a 640 × 480 frame changes nothing (the reading is in the model's frame).
+    use speechface::blendshapes::BlendshapeConfig;
+    use speechface::visemes::{LipVisemes, NAMES};
+    let mut csv_names = Vec::new();
+    for (i, frame) in [(150.0, 150.0), (640.0, 480.0)].into_iter().enumerate() {
+        let out = tempdir(&format!("animate-stream-{i}"));
+        let opts = Options {
+            visemes: Some(Source::Stream),
+            frame,
+            no_video: true,
+            ..Options::default()
+        };
+        let o = run(
+            "tiny-audio-live.sfm",
+            &data("arctic_a0009.wav"),
+            &opts,
+            &out,
+        )
+        .unwrap();
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&o.json).unwrap()).unwrap();
+        let frames = json["frames"].as_array().unwrap();
+        assert_eq!(frames.len(), o.frames.len());
+        let scale = if i == 0 { 1.0 } else { 480.0 / 150.0 };
+        let mut lips = LipVisemes::new(BlendshapeConfig::DEFAULT, 25.0);
+        for (f, j) in o.frames.iter().zip(frames) {
+            let want = lips.push(&f.landmarks, scale);
+            let got: Vec<f32> = NAMES
+                .iter()
+                .map(|n| j["visemes"][n].as_f64().unwrap() as f32)
+                .collect();
+            assert_eq!(got, want, "frame {}", f.index);
+            assert_eq!(j["viseme"], NAMES[LipVisemes::strongest(&want)]);
+        }
+        let v = std::fs::read_to_string(o.visemes.as_ref().unwrap()).unwrap();
+        let names: Vec<String> = v
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(2).unwrap().to_owned())
+            .collect();
+        let json_names: Vec<&str> = frames
+            .iter()
+            .map(|j| j["viseme"].as_str().unwrap())
+            .collect();
+        assert_eq!(names, json_names);
+        csv_names.push(names);
+    }
+    assert_eq!(
+        csv_names[0], csv_names[1],
+        "the frame does not change the visemes"
+    );
+    // The clip starts at rest, and its lips both close and open.
+    let names = &csv_names[0];
+    assert_eq!(names[0], "sil");
+    assert!(names.iter().any(|n| n == "PP"), "{names:?}");
+    assert!(
+        names
+            .iter()
+            .any(|n| ["aa", "E", "oh"].contains(&n.as_str())),
+        "{names:?}"
+    );
+}
+
+#[test]
 fn bad_inputs_get_clear_errors() {
     let out = tempdir("animate-bad");
     let lab = Options {

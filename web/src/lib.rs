@@ -11,7 +11,8 @@
 //! One animator per instance. Data goes in and out through two buffers in the module's memory:
 //! the *input* (bytes the caller writes after [`sf_input`] sized it) and the *output* (the
 //! frames made so far, [`FRAME_FLOATS`] `f32`s each: frame index, phone index, the 36 landmarks'
-//! x and y, then the [`COUNT`] ARKit blendshape weights of [`speechface::blendshapes`]).
+//! x and y, the [`COUNT`] ARKit blendshape weights of [`speechface::blendshapes`], then the
+//! [`VISEMES`] OVR viseme weights of [`speechface::visemes`]).
 //!
 //! | call | does |
 //! |---|---|
@@ -41,9 +42,11 @@ use speechface::blendshapes::{BlendshapeConfig, COUNT};
 use speechface::landmarks::LANDMARK_COUNT;
 use speechface::model::Model;
 use speechface::phones::Phone;
+use speechface::visemes::{COUNT as VISEMES, LipVisemes};
 
-/// `f32`s per output frame: index, phone, 2 × 36 landmark coordinates, the blendshapes.
-pub const FRAME_FLOATS: usize = 2 + 2 * LANDMARK_COUNT + COUNT;
+/// `f32`s per output frame: index, phone, 2 × 36 landmark coordinates, the blendshapes, the
+/// visemes.
+pub const FRAME_FLOATS: usize = 2 + 2 * LANDMARK_COUNT + COUNT + VISEMES;
 
 /// The FFT length this binding is built for.
 const FFT: usize = 512;
@@ -53,6 +56,7 @@ const FFT: usize = 512;
 /// borrow them for the life of the module without any `unsafe`.
 struct Loaded {
     animator: Animator<'static, 'static, FFT>,
+    visemes: LipVisemes,
     sample_rate: u32,
     fps: f64,
     lookahead_ms: f32,
@@ -81,11 +85,17 @@ fn state() -> std::sync::MutexGuard<'static, State> {
 }
 
 /// Appends a frame to `out` in the [`FRAME_FLOATS`] layout.
-fn record(out: &mut Vec<f32>, config: &BlendshapeConfig, f: &AnimFrame<'_>) {
+fn record(
+    out: &mut Vec<f32>,
+    config: &BlendshapeConfig,
+    visemes: &mut LipVisemes,
+    f: &AnimFrame<'_>,
+) {
     out.push(f.index as f32);
     out.push(f.phone.index() as f32);
     out.extend(f.landmarks.iter().flatten());
     out.extend(f.blendshapes(config));
+    out.extend(f.visemes(visemes));
 }
 
 /// Sizes the input buffer to `len` bytes (zeroed) and returns its address.
@@ -118,6 +128,7 @@ pub extern "C" fn sf_load() -> i32 {
             let cfg = model.mfsc_config();
             s.loaded = Some(Loaded {
                 animator,
+                visemes: LipVisemes::new(s.config, f64::from(cfg.fps)),
                 sample_rate: cfg.sample_rate,
                 fps: f64::from(cfg.fps),
                 lookahead_ms: req.lookahead_ms,
@@ -151,9 +162,9 @@ fn with_animator(
     let Some(l) = s.loaded.as_mut() else {
         return no_model(s);
     };
-    let (out, config) = (&mut s.output, &s.config);
+    let (out, config, visemes) = (&mut s.output, &s.config, &mut l.visemes);
     let n = f(&mut l.animator, &s.input, &mut |frame| {
-        record(out, config, frame)
+        record(out, config, visemes, frame)
     });
     i32::try_from(n).unwrap_or(i32::MAX)
 }
@@ -209,7 +220,11 @@ pub extern "C" fn sf_push_phone(phone: u32, start: f64) -> i32 {
 /// ready for a new signal.
 #[unsafe(no_mangle)]
 pub extern "C" fn sf_finish() -> i32 {
-    with_animator(|a, _, on_frame| a.finish(on_frame))
+    let n = with_animator(|a, _, on_frame| a.finish(on_frame));
+    if let Some(l) = state().loaded.as_mut() {
+        l.visemes.reset();
+    }
+    n
 }
 
 /// Where the output frames are (valid until the next call that makes frames).
@@ -336,13 +351,35 @@ mod tests {
         let mut a = Animator::<FFT>::new(&model, &mut ws).unwrap();
         let mut want = Vec::new();
         let config = BlendshapeConfig::default();
-        a.push_i16(&tone, |f| record(&mut want, &config, f));
-        a.finish(|f| record(&mut want, &config, f));
+        let mut v = LipVisemes::new(config, 25.0);
+        a.push_i16(&tone, |f| record(&mut want, &config, &mut v, f));
+        a.finish(|f| record(&mut want, &config, &mut v, f));
         let got = state().output.clone();
         assert_eq!(got.len(), 13 * FRAME_FLOATS);
         assert!(
             got.iter()
                 .zip(&want)
+                .all(|(a, b)| a.to_bits() == b.to_bits())
+        );
+        // The visemes are there: weights summing to 1, the start rest.
+        let vis =
+            |frame: usize| &got[(frame + 1) * FRAME_FLOATS - VISEMES..(frame + 1) * FRAME_FLOATS];
+        assert!((vis(5).iter().sum::<f32>() - 1.0).abs() < 1e-5);
+        let start = vis(0);
+        assert!(
+            start[0] > 0.5 && start[1] == 0.0,
+            "rest (sil), not PP, before the lips open: {start:?}"
+        );
+        // After `sf_finish` a new signal starts afresh (animator and visemes): the same frames.
+        sf_clear_output();
+        let b: Vec<u8> = tone.iter().flat_map(|v| v.to_le_bytes()).collect();
+        put(&b);
+        assert_eq!(sf_push_i16() + sf_finish(), 13);
+        let again: Vec<f32> = state().output.clone();
+        assert!(
+            again
+                .iter()
+                .zip(&got)
                 .all(|(a, b)| a.to_bits() == b.to_bits())
         );
         sf_clear_output();
@@ -374,8 +411,9 @@ mod tests {
                 .unwrap();
         }
         let mut want = Vec::new();
-        a.push_i16(&tone, |f| record(&mut want, &config, f));
-        a.finish(|f| record(&mut want, &config, f));
+        let mut v = LipVisemes::new(config, 25.0);
+        a.push_i16(&tone, |f| record(&mut want, &config, &mut v, f));
+        a.finish(|f| record(&mut want, &config, &mut v, f));
         let got = state().output.clone();
         assert_eq!(got.len(), want.len());
         assert!(

@@ -5,7 +5,7 @@
 //   node web/test/node_check.mjs WASM MODEL.sfm CLIP.wav LANDMARKS.json
 // (web/check.sh builds the pieces and runs it; CI runs that.) Exits non-zero on any difference.
 import { readFileSync } from "node:fs";
-import { Speechface, BLENDSHAPES } from "../speechface.js";
+import { Speechface, BLENDSHAPES, readWav } from "../speechface.js";
 
 const [wasmPath, modelPath, wavPath, jsonPath] = process.argv.slice(2);
 if (!jsonPath) {
@@ -13,30 +13,9 @@ if (!jsonPath) {
   process.exit(2);
 }
 
-/** The 16-bit mono samples of a WAV file. */
-function readWav(path) {
-  const b = readFileSync(path);
-  const v = new DataView(b.buffer, b.byteOffset, b.byteLength);
-  let at = 12, fmt = null;
-  while (at + 8 <= b.length) {
-    const id = b.toString("ascii", at, at + 4), size = v.getUint32(at + 4, true);
-    if (id === "fmt ") {
-      fmt = { channels: v.getUint16(at + 10, true), rate: v.getUint32(at + 12, true),
-        bits: v.getUint16(at + 22, true) };
-    } else if (id === "data") {
-      if (!fmt || fmt.channels !== 1 || fmt.bits !== 16) throw new Error(`${path}: not 16-bit mono`);
-      const copy = b.subarray(at + 8, at + 8 + size);
-      const samples = new Int16Array(copy.length / 2);
-      for (let i = 0; i < samples.length; i++) samples[i] = copy.readInt16LE(2 * i);
-      return { rate: fmt.rate, samples };
-    }
-    at += 8 + size + (size & 1);
-  }
-  throw new Error(`${path}: no data chunk`);
-}
-
 const sf = await Speechface.load(readFileSync(wasmPath), readFileSync(modelPath));
-const wav = readWav(wavPath);
+const wav = readWav(readFileSync(wavPath));
+if (wav.channels !== 1) throw new Error(`${wavPath}: not mono`);
 if (wav.rate !== sf.sampleRate) throw new Error(`clip at ${wav.rate} Hz, model at ${sf.sampleRate}`);
 const chunk = sf.sampleRate / 100;
 const frames = [];
