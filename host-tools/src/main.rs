@@ -549,44 +549,20 @@ fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             name,
             report,
         } => {
-            use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
-            let pipe = convert::read_pipeline(&pipeline)?;
-            let (net, provenance) = convert::import(&input, usize::from(pipe.mfsc.bands))?;
-            net.check(&pipe)?;
-            let parts = PipelineParts::from_pipeline(&pipe)?;
-            let prepared = match quant {
-                Quant::F32 => None,
-                Quant::Int8 => {
-                    let dir = calibrate.unwrap_or_else(|| {
-                        if pipeline.is_dir() {
-                            pipeline.clone()
-                        } else {
-                            pipeline.parent().map(PathBuf::from).unwrap_or_default()
-                        }
-                    });
-                    Some(speechface_host::prepare::Prepared::read(&dir).map_err(|e| {
-                        format!("{e} (int8 calibration reads prepared data: pass `--calibrate PREPARED`)")
-                    })?)
-                }
-            };
-            let cal = prepared.as_ref().map(|p| Calibration::Prepared {
-                prepared: p,
-                frames: calibration_frames,
-            });
+            use speechface_host::convert::{self, ConvertJob};
             let name = name.unwrap_or_else(|| {
                 out.file_stem()
                     .map(|s| s.to_string_lossy().into_owned())
                     .unwrap_or_else(|| "speechface model".into())
             });
-            let meta = Meta {
+            let converted = convert::run(&ConvertJob {
+                input,
+                pipeline,
+                quant,
+                calibrate,
+                calibration_frames,
                 name,
-                provenance: format!(
-                    "{provenance}; converted by speechface {} ({:?})",
-                    env!("CARGO_PKG_VERSION"),
-                    quant
-                ),
-            };
-            let converted = convert::convert(&net, &parts, quant, cal.as_ref(), &meta)?;
+            })?;
             std::fs::write(&out, &converted.bytes)
                 .map_err(|e| format!("{}: {e}", out.display()))?;
             println!(
@@ -607,58 +583,7 @@ wrote {}",
             data,
             report,
         } => {
-            use speechface_host::parity;
-            let bytes = speechface_host::runtime::read_model(&model)?;
-            let m = speechface_host::runtime::open(&model, &bytes)?;
-            let reference: Box<dyn parity::Reference> = if reference
-                .extension()
-                .is_some_and(|e| e.eq_ignore_ascii_case("onnx"))
-            {
-                #[cfg(feature = "onnx")]
-                {
-                    Box::new(speechface_host::convert::onnx::TractModel::load(
-                        &reference,
-                        m.dims().bands,
-                    )?)
-                }
-                #[cfg(not(feature = "onnx"))]
-                return Err("an ONNX reference needs tract: rebuild with `--features onnx`".into());
-            } else {
-                #[cfg(feature = "train")]
-                {
-                    Box::new(parity::BurnReference::load(&reference)?)
-                }
-                #[cfg(not(feature = "train"))]
-                return Err("a burn run reference needs `--features train`".into());
-            };
-            let wavs = data
-                .iter()
-                .all(|d| d.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")));
-            let (prepared, truth) = if wavs {
-                (parity::prepared_from_recordings(&m, &data)?, false)
-            } else if let [dir] = &data[..] {
-                (speechface_host::prepare::Prepared::read(dir)?, true)
-            } else {
-                return Err("--data takes one prepared folder or WAV files".into());
-            };
-            let samples = parity::samples_of(&prepared);
-            let mut r = parity::compare(
-                &model.display().to_string(),
-                &m,
-                reference.as_ref(),
-                &prepared,
-                &samples,
-                truth,
-            )?;
-            if wavs {
-                let d = parity::animator_vs_batch(&m, &prepared, &data)?;
-                r.checks.push(parity::Check {
-                    what: "streaming animator vs batch windows, PCA (px)".into(),
-                    value: d,
-                    limit: 1e-4,
-                    ok: d <= 1e-4,
-                });
-            }
+            let r = speechface_host::parity::run(&model, &reference, &data)?;
             println!("{r}");
             if let Some(path) = report {
                 write_json(&path, &r)?;

@@ -19,6 +19,71 @@ use crate::eval;
 use crate::prepare::{Part, Prepared};
 use crate::shape::DIM;
 
+/// What `speechface parity` does: the model file against its float reference (a `speechface
+/// train` run folder, feature `train`, or the ONNX file it was converted from, feature `onnx`)
+/// on `data` (one prepared folder, or WAV files with phones beside them, which also checks the
+/// streaming animator against the batch windows). The CLI, the Python package and the tests call
+/// it; the caller decides what a failed bound means ([`ParityReport::passed`]).
+#[cfg(any(feature = "train", feature = "onnx"))]
+pub fn run(
+    model: &std::path::Path,
+    reference: &std::path::Path,
+    data: &[std::path::PathBuf],
+) -> Result<ParityReport, convert::JobError> {
+    let bytes = crate::runtime::read_model(model)?;
+    let m = crate::runtime::open(model, &bytes)?;
+    let reference: Box<dyn Reference> = if reference
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("onnx"))
+    {
+        #[cfg(feature = "onnx")]
+        {
+            Box::new(crate::convert::onnx::TractModel::load(
+                reference,
+                m.dims().bands,
+            )?)
+        }
+        #[cfg(not(feature = "onnx"))]
+        return Err("an ONNX reference needs tract: rebuild with `--features onnx`".into());
+    } else {
+        #[cfg(feature = "train")]
+        {
+            Box::new(BurnReference::load(reference)?)
+        }
+        #[cfg(not(feature = "train"))]
+        return Err("a burn run reference needs `--features train`".into());
+    };
+    let wavs = data
+        .iter()
+        .all(|d| d.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")));
+    let (prepared, truth) = if wavs {
+        (prepared_from_recordings(&m, data)?, false)
+    } else if let [dir] = data {
+        (Prepared::read(dir)?, true)
+    } else {
+        return Err("--data takes one prepared folder or WAV files".into());
+    };
+    let samples = samples_of(&prepared);
+    let mut r = compare(
+        &model.display().to_string(),
+        &m,
+        reference.as_ref(),
+        &prepared,
+        &samples,
+        truth,
+    )?;
+    if wavs {
+        let d = animator_vs_batch(&m, &prepared, data)?;
+        r.checks.push(Check {
+            what: "streaming animator vs batch windows, PCA (px)".into(),
+            value: d,
+            limit: 1e-4,
+            ok: d <= 1e-4,
+        });
+    }
+    Ok(r)
+}
+
 /// Bound on the `f32` path's relative error.
 pub const F32_RELATIVE: f64 = 1e-4;
 /// Bound on the int8 path's landmark deviation, px.

@@ -70,6 +70,19 @@ pub struct AnimatedFrame {
     pub visemes: speechface::visemes::Weights,
 }
 
+impl AnimatedFrame {
+    /// The frame as the bindings hand it out ([`speechface::animator::record`]).
+    pub fn record(&self) -> [f32; speechface::animator::RECORD_FLOATS] {
+        speechface::animator::record(
+            self.index,
+            self.phone,
+            &self.landmarks,
+            &self.blendshapes,
+            &self.visemes,
+        )
+    }
+}
+
 /// Phone events (start times, `sil` for gaps and the end) from labelled segments.
 pub fn events(segments: &[PhoneSegment]) -> Vec<(Phone, f64)> {
     let mut out = Vec::new();

@@ -125,6 +125,48 @@ impl AnimFrame<'_> {
     pub fn visemes(&self, visemes: &mut crate::visemes::LipVisemes) -> crate::visemes::Weights {
         visemes.push(self.landmarks, self.viewport.scale)
     }
+
+    /// The frame as [`RECORD_FLOATS`] `f32`s ([`record`]), its blendshapes from `config` and
+    /// its visemes from `visemes`.
+    pub fn record(
+        &self,
+        config: &crate::blendshapes::BlendshapeConfig,
+        visemes: &mut crate::visemes::LipVisemes,
+    ) -> [f32; RECORD_FLOATS] {
+        record(
+            self.index,
+            self.phone,
+            self.landmarks,
+            &self.blendshapes(config),
+            &self.visemes(visemes),
+        )
+    }
+}
+
+/// `f32`s in a frame's [`record`]: index, phone, 2 × 36 landmark coordinates, the
+/// [`COUNT`](crate::blendshapes::COUNT) blendshapes, the [`COUNT`](crate::visemes::COUNT)
+/// visemes.
+pub const RECORD_FLOATS: usize =
+    2 + 2 * LANDMARK_COUNT + crate::blendshapes::COUNT + crate::visemes::COUNT;
+
+/// A frame as flat `f32`s, the layout the WebAssembly and Python bindings hand out: the frame
+/// index, the phone's index ([`Phone::index`]), the landmarks' x and y in order, the
+/// blendshape weights, the viseme weights. (Indices are exact below 2²⁴, 7.7 days at 25 fps.)
+pub fn record(
+    index: u64,
+    phone: Phone,
+    landmarks: &[[f32; 2]; LANDMARK_COUNT],
+    blendshapes: &[f32; crate::blendshapes::COUNT],
+    visemes: &crate::visemes::Weights,
+) -> [f32; RECORD_FLOATS] {
+    let mut out = [0.0f32; RECORD_FLOATS];
+    out[0] = index as f32;
+    out[1] = phone.index() as f32;
+    let values = landmarks.iter().flatten().chain(blendshapes).chain(visemes);
+    for (o, v) in out.iter_mut().skip(2).zip(values) {
+        *o = *v;
+    }
+    out
 }
 
 /// Streaming animator for an FFT of `N` points (512 for 25 ms windows at 16 kHz; see
@@ -747,6 +789,20 @@ impl Core<'_, '_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_record_lays_out_index_phone_landmarks_blendshapes_visemes() {
+        let lm: [[f32; 2]; LANDMARK_COUNT] = core::array::from_fn(|i| [i as f32, -(i as f32)]);
+        let bs: [f32; crate::blendshapes::COUNT] = core::array::from_fn(|i| 100.0 + i as f32);
+        let vs: crate::visemes::Weights = core::array::from_fn(|i| 200.0 + i as f32);
+        let p = Phone::parse("m").unwrap();
+        let r = record(41, p, &lm, &bs, &vs);
+        assert_eq!(r[..2], [41.0, p.index() as f32]);
+        assert_eq!(r[2 + 2 * 35..2 + 2 * 36], [35.0, -35.0]);
+        let b = 2 + 2 * LANDMARK_COUNT;
+        assert_eq!(r[b..b + crate::blendshapes::COUNT], bs);
+        assert_eq!(r[b + crate::blendshapes::COUNT..], vs);
+    }
     use crate::mfsc::{Samples, extract};
     use crate::model::testing::{K, Lcg, TestModel};
     use crate::model::{Arch, Windows};

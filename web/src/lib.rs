@@ -11,8 +11,8 @@
 //! One animator per instance. Data goes in and out through two buffers in the module's memory:
 //! the *input* (bytes the caller writes after [`sf_input`] sized it) and the *output* (the
 //! frames made so far, [`FRAME_FLOATS`] `f32`s each: frame index, phone index, the 36 landmarks'
-//! x and y, the [`COUNT`] ARKit blendshape weights of [`speechface::blendshapes`], then the
-//! [`VISEMES`] OVR viseme weights of [`speechface::visemes`]).
+//! x and y, the 16 ARKit blendshape weights of [`speechface::blendshapes`], then the 15 OVR
+//! viseme weights of [`speechface::visemes`]: [`speechface::animator::record`]'s layout).
 //!
 //! | call | does |
 //! |---|---|
@@ -38,15 +38,14 @@
 use std::sync::Mutex;
 
 use speechface::animator::{AnimFrame, Animator, Viewport};
-use speechface::blendshapes::{BlendshapeConfig, COUNT};
-use speechface::landmarks::LANDMARK_COUNT;
+use speechface::blendshapes::BlendshapeConfig;
 use speechface::model::Model;
 use speechface::phones::Phone;
-use speechface::visemes::{COUNT as VISEMES, LipVisemes};
+use speechface::visemes::LipVisemes;
 
 /// `f32`s per output frame: index, phone, 2 × 36 landmark coordinates, the blendshapes, the
-/// visemes.
-pub const FRAME_FLOATS: usize = 2 + 2 * LANDMARK_COUNT + COUNT + VISEMES;
+/// visemes ([`speechface::animator::record`]).
+pub const FRAME_FLOATS: usize = speechface::animator::RECORD_FLOATS;
 
 /// The FFT length this binding is built for.
 const FFT: usize = 512;
@@ -91,11 +90,7 @@ fn record(
     visemes: &mut LipVisemes,
     f: &AnimFrame<'_>,
 ) {
-    out.push(f.index as f32);
-    out.push(f.phone.index() as f32);
-    out.extend(f.landmarks.iter().flatten());
-    out.extend(f.blendshapes(config));
-    out.extend(f.visemes(visemes));
+    out.extend(f.record(config, visemes));
 }
 
 /// Sizes the input buffer to `len` bytes (zeroed) and returns its address.
@@ -302,6 +297,7 @@ pub extern "C" fn sf_error_len() -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use speechface::visemes;
 
     /// Writes `bytes` into the input buffer as a caller does.
     fn put(bytes: &[u8]) {
@@ -362,8 +358,9 @@ mod tests {
                 .all(|(a, b)| a.to_bits() == b.to_bits())
         );
         // The visemes are there: weights summing to 1, the start rest.
-        let vis =
-            |frame: usize| &got[(frame + 1) * FRAME_FLOATS - VISEMES..(frame + 1) * FRAME_FLOATS];
+        let vis = |frame: usize| {
+            &got[(frame + 1) * FRAME_FLOATS - visemes::COUNT..(frame + 1) * FRAME_FLOATS]
+        };
         assert!((vis(5).iter().sum::<f32>() - 1.0).abs() < 1e-5);
         let start = vis(0);
         assert!(

@@ -724,6 +724,64 @@ pub struct Converted {
     pub report: ConvertReport,
 }
 
+/// A boxed error of a whole command (files, conversion, calibration data).
+pub type JobError = Box<dyn std::error::Error>;
+
+/// What `speechface convert` does, as options: the CLI, the Python package and the tests call
+/// [`run`] with one.
+#[derive(Debug, Clone)]
+pub struct ConvertJob {
+    /// A run folder (run.json + best.bpk; feature `train`) or an ONNX file (feature `onnx`).
+    pub input: std::path::PathBuf,
+    /// The pipeline the model was trained with (pipeline.json, or its prepared folder).
+    pub pipeline: std::path::PathBuf,
+    /// Storage precision.
+    pub quant: Quant,
+    /// Prepared data for the int8 activation scales (default: the pipeline's folder).
+    pub calibrate: Option<std::path::PathBuf>,
+    /// At most this many calibration frames.
+    pub calibration_frames: usize,
+    /// Name written into the model.
+    pub name: String,
+}
+
+/// Imports, checks against the pipeline, calibrates (int8) and converts: the model file's bytes
+/// and the report. Writes nothing.
+pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
+    let pipe = read_pipeline(&job.pipeline)?;
+    let (net, provenance) = import(&job.input, usize::from(pipe.mfsc.bands))?;
+    net.check(&pipe)?;
+    let parts = PipelineParts::from_pipeline(&pipe)?;
+    let prepared = match job.quant {
+        Quant::F32 => None,
+        Quant::Int8 => {
+            let dir = job.calibrate.clone().unwrap_or_else(|| {
+                if job.pipeline.is_dir() {
+                    job.pipeline.clone()
+                } else {
+                    job.pipeline.parent().map(Into::into).unwrap_or_default()
+                }
+            });
+            Some(crate::prepare::Prepared::read(&dir).map_err(|e| {
+                format!("{e} (int8 calibration reads prepared data: pass `--calibrate PREPARED`)")
+            })?)
+        }
+    };
+    let cal = prepared.as_ref().map(|p| Calibration::Prepared {
+        prepared: p,
+        frames: job.calibration_frames,
+    });
+    let meta = Meta {
+        name: job.name.clone(),
+        provenance: format!(
+            "{provenance}; converted by speechface {} ({:?})",
+            env!("CARGO_PKG_VERSION"),
+            job.quant
+        ),
+    };
+    Ok(convert(&net, &parts, job.quant, cal.as_ref(), &meta)?)
+}
+
 /// Converts `net` into a model file.
 pub fn convert(
     net: &FloatNet,
