@@ -4,7 +4,8 @@
 //
 // `index.html?test=CLIP.wav&model=MODEL.sfm` runs the clip through the same audio path in an
 // OfflineAudioContext instead, draws the widest-open frame, and writes every frame into the
-// element `#result` (JSON) for web/test/browser_check.sh.
+// element `#result` (JSON) for web/test/browser_check.py; `?test=microphone&model=M` runs the
+// live path from the microphone for 3 s (the test gives Chromium a fake one) and reports it.
 import { Speechface, BLENDSHAPES, readWav } from "./speechface.js";
 
 const $ = (id) => document.getElementById(id);
@@ -120,10 +121,14 @@ class Feeder {
   }
 }
 
-/** An audio context at the model's rate if the browser allows it, else its own rate. */
+/**
+ * An audio context at the model's rate if the browser allows it, else its own rate (`?rate=R`
+ * asks for R instead: the test runs the resampling path with it).
+ */
 function context(rate) {
   try {
-    return new AudioContext({ sampleRate: rate, latencyHint: "interactive" });
+    const sampleRate = Number(params.get("rate")) || rate;
+    return new AudioContext({ sampleRate, latencyHint: "interactive" });
   } catch {
     return new AudioContext({ latencyHint: "interactive" });
   }
@@ -163,8 +168,11 @@ async function stop() {
   $("status").textContent = "stopped";
 }
 
-/** Runs `source` (an AudioNode factory) through the worklet into the animator, live. */
-async function animateLive(makeSource, label) {
+/**
+ * Runs `source` (an AudioNode factory) through the worklet into the animator, live; `onFrames`,
+ * if given, sees every batch of frames.
+ */
+async function animateLive(makeSource, label, onFrames) {
   await stop();
   const sf = await load($("model").value);
   describe(sf);
@@ -176,6 +184,7 @@ async function animateLive(makeSource, label) {
   node.port.onmessage = (e) => {
     const frames = feeder.push(e.data);
     if (frames.length) latest = frames[frames.length - 1];
+    onFrames?.(frames, ctx);
   };
   const source = await makeSource(ctx, sf);
   source.connect(node);
@@ -198,13 +207,13 @@ async function animateLive(makeSource, label) {
   requestAnimationFrame(draw);
 }
 
-function microphone() {
+function microphone(onFrames) {
   return animateLive(async (ctx) => {
     const stream = await navigator.mediaDevices.getUserMedia({
       audio: { echoCancellation: false, noiseSuppression: false, autoGainControl: false },
     });
     return new MediaStreamAudioSourceNode(ctx, { mediaStream: stream });
-  }, "microphone");
+  }, "microphone", onFrames);
 }
 
 /** Plays a WAV file with its sound delayed by the model's lookahead, so face and voice agree. */
@@ -280,6 +289,30 @@ async function runTest(clip, modelName) {
   document.body.dataset.state = "done";
 }
 
+/**
+ * The live path for `seconds`: the microphone (a browser's fake one in the test) through the
+ * worklet; reports how many frames came, at what rate, and whether every value was finite.
+ */
+async function runMicTest(modelName, seconds) {
+  $("model").value = modelName;
+  let frames = 0, finite = true, first = null, last = null;
+  await microphone((batch, ctx) => {
+    for (const f of batch) {
+      frames++;
+      finite &&= f.landmarks.every(Number.isFinite) && f.blendshapes.every(Number.isFinite);
+      first ??= { index: f.index, at: ctx.currentTime };
+      last = { index: f.index, at: ctx.currentTime };
+    }
+  });
+  const rate = running.ctx.sampleRate;
+  await new Promise((r) => setTimeout(r, seconds * 1000));
+  await stop();
+  const fps = last && last.at > first.at ? (last.index - first.index) / (last.at - first.at) : 0;
+  $("result").textContent = JSON.stringify({ model: modelName, mic: true, frames, finite,
+    context_rate: rate, frames_per_second: fps });
+  document.body.dataset.state = "done";
+}
+
 // ---- the page -------------------------------------------------------------------------------
 
 makeBars();
@@ -289,7 +322,10 @@ const fail = (e) => {
   document.body.dataset.state = "error";
   $("result").textContent = JSON.stringify({ error: String(e.message ?? e) });
 };
-if (params.has("test")) {
+if (params.get("test") === "microphone") {
+  document.body.classList.add("test");
+  runMicTest(params.get("model") ?? "tiny-audio-live.sfm", 3).catch(fail);
+} else if (params.has("test")) {
   document.body.classList.add("test");
   runTest(params.get("test"), params.get("model") ?? "tiny-audio-live.sfm").catch(fail);
 } else {

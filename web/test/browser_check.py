@@ -7,7 +7,10 @@ AudioBufferSourceNode, the capture AudioWorklet, speechface.js); this script the
   for the same model and clip, as f32 bits (any difference fails);
 - the page's screenshot against web/test/reference/MODEL.png: the face canvas must match to
   within 1 level of 255 per channel, the whole page on 99 % of its pixels (text may render
-  differently on another machine's fonts).
+  differently on another machine's fonts);
+- the live path, `index.html?test=microphone`: Chromium's fake microphone for 3 s through the
+  AudioContext (at the model's rate, then at 48 kHz with the page's resampling), the worklet
+  and the animator: at least 50 frames, 25 per second of audio time, every value finite.
 
 Chromium is driven over the DevTools protocol on a pipe (--remote-debugging-pipe): nothing but
 Python's standard library and the Debian `chromium` package.
@@ -52,7 +55,8 @@ class Chromium:
         args = [binary, "--headless", "--no-sandbox", "--disable-gpu", "--mute-audio",
                 "--no-first-run", "--disable-extensions", f"--user-data-dir={self.profile}",
                 "--autoplay-policy=no-user-gesture-required", "--hide-scrollbars",
-                "--force-device-scale-factor=1", "--remote-debugging-pipe", "about:blank"]
+                "--force-device-scale-factor=1", "--use-fake-device-for-media-stream",
+                "--use-fake-ui-for-media-stream", "--remote-debugging-pipe", "about:blank"]
 
         def fds():
             os.dup2(to_r, 3)
@@ -267,6 +271,18 @@ def main():
     with open(os.path.join(args.out, f"{stem}-browser.json"), "w") as f:
         json.dump(result, f)
     n = compare_frames(result, args.host_json)
+
+    # The live path: Chromium's fake microphone (a beeping tone) for 3 s, with the audio
+    # context at the model's rate and at 48 kHz (the page resamples).
+    for rate in ("", "&rate=48000"):
+        mic, _ = run_page(args.chromium, f"http://127.0.0.1:{port}/index.html?test=microphone"
+                                         f"&model={args.model}{rate}")
+        fps = mic["frames_per_second"]
+        if not (mic["finite"] and mic["frames"] >= 50 and abs(fps - 25) < 2.5):
+            fail(f"the microphone path with {args.model}{rate}: {mic}")
+        print(f"ok   microphone path (Chromium's fake device, AudioContext at "
+              f"{mic['context_rate']} Hz): {mic['frames']} frames in 3 s, {fps:.1f} per second "
+              f"of audio, all finite")
 
     reference = os.path.join(args.reference, f"{stem}.png")
     if args.bless:
