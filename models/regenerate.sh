@@ -6,8 +6,9 @@
 # All three learn from one synthetic corpus: 12 voices (8 Festival, 4 Flite) reading varied
 # sentences, with faces whose lips close in pauses (`corpus synth --text varied --rest closed`).
 # The multimodal model: centred windows 28,11,5, 100 epochs (patience 20), int8. The audio
-# models: one output frame, 300 epochs each; the centred one f32, the live one (60 ms lookahead)
-# trained with int8-aware noise (`--quant-noise 16`) and int8. Then `parity` of each file
+# models: one output frame, 300 epochs each; the centred one f32 with the lip gap weighted in its
+# loss (`--gap-weight 4`), the live one (60 ms lookahead) trained with int8-aware noise
+# (`--quant-noise 16`) and int8. Then `parity` of each file
 # against its float run on the test speaker, and `card`.
 #
 # Needs Festival (`apt-get install festival festvox-kallpc16k festvox-kdlpc16k
@@ -56,8 +57,10 @@ ship() {
 ship tiny-multimodal "$V/prepared-mm" "tiny multimodal" "--windows 28,11,5" "" -- \
     --arch multimodal --preset tiny --epochs 100 --patience 20 --samples-per-epoch 16384 --seed 1
 # f32: at int8 this saturated network passes the 0.5 px parity bound on some frames (0.83 px at
-# most, 0.04 px on average; docs/training.md).
-ship tiny-audio "$V/prepared" "tiny audio-only" "--windows 28,11,1" "--quant f32" -- "${TRAIN[@]}"
+# most, 0.04 px on average; docs/training.md). The lip gap's error weighs 4 × in its loss
+# (`--gap-weight 4`): more pauses closed on real speech over two seeds, the same bilabials.
+ship tiny-audio "$V/prepared" "tiny audio-only" "--windows 28,11,1" "--quant f32" -- "${TRAIN[@]}" \
+    --gap-weight 4
 # int8-aware noise brings the live one within the bound (0.49 px; 1.00 without).
 ship tiny-audio-live "$V/prepared-live" "tiny audio-only live (57.5 ms lookahead)" \
     "--windows 28,11,1 --lookahead-ms 60" "" -- "${TRAIN[@]}" --quant-noise 16

@@ -155,8 +155,9 @@ pub struct BlendshapeConfig {
 
 impl BlendshapeConfig {
     /// Ranges measured on what the shipped models produce in their 150 px frame on the 16
-    /// bundled real-speech clips (`tiny-audio.sfm`, and `tiny-multimodal.sfm` given the clips'
-    /// phones; 3 712 frames, 2026-12-18): zero at the median measure (the 5th percentile for the
+    /// bundled real-speech clips (`tiny-audio.sfm` as shipped before its `--gap-weight 4`
+    /// retraining, and `tiny-multimodal.sfm` given the clips' phones; 3 712 frames,
+    /// 2026-12-18): zero at the median measure (the 5th percentile for the
     /// jaw and the lip gap, smallest with the mouth shut), full weight at the 95th percentile
     /// (the 5th for measures that shrink) but at least 1 px from zero, rounded to 0.1 px. Jaw
     /// 86.3 → 94.1 px, lip gap 0.7 → 19.9, half width 32.8 (narrow at 31.1, stretched at 34.1),

@@ -81,13 +81,13 @@ fn audio_only_and_multimodal_figures_are_the_benchmarks() {
         }
     }
     // The benchmark's figures (k of n as it prints them; for tiny-audio.sfm as shipped
-    // 2026-12-18, varied-text corpus).
+    // 2026-12-18, varied-text corpus, `--gap-weight 4`).
     let p = &audio.pooled;
-    assert_eq!(value(p.pbm_closed.value), 24.0 / 56.0);
-    assert_eq!(value(p.pauses_closed.value), 24.0 / 31.0);
-    assert_eq!(value(p.class_agreement.value), 149.0 / 278.0);
+    assert_eq!(value(p.pbm_closed.value), 21.0 / 56.0);
+    assert_eq!(value(p.pauses_closed.value), 29.0 / 31.0);
+    assert_eq!(value(p.class_agreement.value), 152.0 / 278.0);
     assert!((value(p.auc.value) - 0.88).abs() < 0.005);
-    assert_eq!(audio.best_lag_median_ms, Some(-20.0));
+    assert_eq!(audio.best_lag_median_ms, Some(0.0));
     assert_eq!(audio.lookahead_ms, 127.5);
     // tiny-multimodal.sfm as shipped 2026-12-18 (varied-text corpus, lips closed at rest).
     let p = &mm.pooled;
