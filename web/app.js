@@ -186,7 +186,13 @@ async function animateLive(makeSource, label, onFrames) {
     if (frames.length) latest = frames[frames.length - 1];
     onFrames?.(frames, ctx);
   };
-  const source = await makeSource(ctx, sf);
+  let source;
+  try {
+    source = await makeSource(ctx, sf);
+  } catch (e) {
+    await ctx.close(); // no microphone, or a file the browser cannot decode
+    throw e;
+  }
   source.connect(node);
   node.connect(ctx.destination);
   const draw = () => {
@@ -223,7 +229,8 @@ function playFile(file) {
     const src = new AudioBufferSourceNode(ctx, { buffer });
     const delay = new DelayNode(ctx, { delayTime: sf.lookaheadMs / 1000, maxDelayTime: 1 });
     src.connect(delay).connect(ctx.destination);
-    src.onended = () => setTimeout(stop, sf.lookaheadMs + 200);
+    // At the end (and the delayed sound's end), stop — unless something else runs by then.
+    src.onended = () => setTimeout(() => running?.ctx === ctx && stop(), sf.lookaheadMs + 200);
     src.start();
     return src;
   }, `${file.name}, sound delayed by the lookahead`);

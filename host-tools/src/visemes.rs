@@ -46,8 +46,8 @@ pub enum Source {
     Stream,
 }
 
-/// Weights of the 15 visemes at one frame.
-pub type Weights = [f32; VISEME_COUNT];
+/// Weights of the 15 visemes at one frame (the runtime's [`speechface::visemes::Weights`]).
+pub use speechface::visemes::Weights;
 
 /// The viseme of a phone (`None` for `hh`, which takes its neighbours' shape).
 pub fn of_phone(p: Phone) -> Option<usize> {
@@ -208,16 +208,8 @@ pub fn from_measures(raw: &[(f64, f64)], fps: f64) -> Vec<Weights> {
     weights
 }
 
-/// The strongest viseme of a frame.
-pub fn strongest(w: &Weights) -> usize {
-    let mut best = 0;
-    for (i, &x) in w.iter().enumerate() {
-        if x > w[best] {
-            best = i;
-        }
-    }
-    best
-}
+/// The strongest viseme of a frame (the runtime's [`speechface::visemes::strongest`]).
+pub use speechface::visemes::strongest;
 
 /// Writes `frame,time,viseme,sil,PP,…,ou`: the strongest viseme's name, then every weight.
 pub fn write_csv(path: &Path, times: &[f64], weights: &[Weights]) -> Result<(), Error> {

@@ -22,7 +22,7 @@
 //!
 //! ```
 //! use speechface::blendshapes::BlendshapeConfig;
-//! use speechface::visemes::{LipVisemes, NAMES};
+//! use speechface::visemes::{strongest, LipVisemes, NAMES};
 //! let mut v = LipVisemes::new(BlendshapeConfig::DEFAULT, 25.0);
 //! let mut face = [[75.0f32, 60.0]; 36];
 //! face[16] = [42.2, 60.0]; // mouth corners 65.6 px apart: the median width
@@ -30,7 +30,7 @@
 //! face[30] = [75.0, 52.0]; // inner lips 18 px apart: wide open
 //! face[34] = [75.0, 70.0];
 //! let w = v.push(&face, 1.0);
-//! assert_eq!(NAMES[LipVisemes::strongest(&w)], "aa");
+//! assert_eq!(NAMES[strongest(&w)], "aa");
 //! ```
 
 use crate::blendshapes::BlendshapeConfig;
@@ -170,7 +170,7 @@ impl LipVisemes {
     pub fn push(&mut self, landmarks: &[[f32; 2]; LANDMARK_COUNT], scale: f32) -> Weights {
         let (open, width) = self.measures(landmarks, scale);
         let mut w = of_measures(open, width);
-        if Self::strongest(&w) == PP {
+        if strongest(&w) == PP {
             self.closed = self.closed.saturating_add(1);
             if self.closed > self.bilabial {
                 w[SIL] += w[PP];
@@ -181,17 +181,17 @@ impl LipVisemes {
         }
         w
     }
+}
 
-    /// The strongest viseme of a frame (the first of equals).
-    pub fn strongest(w: &Weights) -> usize {
-        let mut best = 0;
-        for (i, &x) in w.iter().enumerate() {
-            if x > w[best] {
-                best = i;
-            }
+/// The strongest viseme of a frame (the first of equals).
+pub fn strongest(w: &Weights) -> usize {
+    let mut best = 0;
+    for (i, &x) in w.iter().enumerate() {
+        if x > w[best] {
+            best = i;
         }
-        best
     }
+    best
 }
 
 #[cfg(test)]
@@ -209,7 +209,7 @@ mod tests {
     }
 
     fn name(w: &Weights) -> &'static str {
-        NAMES[LipVisemes::strongest(w)]
+        NAMES[strongest(w)]
     }
 
     #[test]
@@ -223,7 +223,7 @@ mod tests {
     fn each_target_is_its_own_viseme_and_weights_sum_to_one() {
         for (n, o, w) in LIP_TARGETS {
             let v = of_measures(o as f32, w as f32);
-            assert_eq!(NAMES[LipVisemes::strongest(&v)], n);
+            assert_eq!(NAMES[strongest(&v)], n);
             let sum: f32 = v.iter().sum();
             assert!((sum - 1.0).abs() < 1e-5, "{n}: {sum}");
         }

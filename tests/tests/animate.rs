@@ -370,7 +370,7 @@ fn stream_visemes_are_the_runtimes_frame_by_frame_reading_in_every_output() {
                 .map(|n| j["visemes"][n].as_f64().unwrap() as f32)
                 .collect();
             assert_eq!(got, want, "frame {}", f.index);
-            assert_eq!(j["viseme"], NAMES[LipVisemes::strongest(&want)]);
+            assert_eq!(j["viseme"], NAMES[speechface::visemes::strongest(&want)]);
         }
         let v = std::fs::read_to_string(o.visemes.as_ref().unwrap()).unwrap();
         let names: Vec<String> = v
