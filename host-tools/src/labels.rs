@@ -435,10 +435,8 @@ fn textgrid_tokens(text: &str) -> Vec<(usize, Token)> {
                         break;
                     }
                 }
-                if !prev_is_word {
-                    if let Ok(v) = line[pos..end].parse::<f64>() {
-                        out.push((i + 1, Token::Num(v)));
-                    }
+                if !prev_is_word && let Ok(v) = line[pos..end].parse::<f64>() {
+                    out.push((i + 1, Token::Num(v)));
                 }
             }
         }

@@ -158,13 +158,13 @@ impl Windows {
             return Ok(());
         }
         let ka = self.audio / ratio.max(1);
-        if self.audio % ratio != 0 || ka % 2 == 0 {
+        if !self.audio.is_multiple_of(ratio) || ka.is_multiple_of(2) {
             return Err(format!(
                 "audio window {} must be the ratio {ratio} times an odd number of video frames",
                 self.audio
             ));
         }
-        if self.phones % 2 == 0 || self.output % 2 == 0 {
+        if self.phones.is_multiple_of(2) || self.output.is_multiple_of(2) {
             return Err(format!(
                 "phone and output windows must be odd (got {}, {})",
                 self.phones, self.output

@@ -191,7 +191,7 @@ impl GifStream {
         i: usize,
         draw: impl FnOnce(&mut [u8]) -> Result<(), String>,
     ) -> Result<bool, Error> {
-        if i % self.step != 0 {
+        if !i.is_multiple_of(self.step) {
             return Ok(false);
         }
         self.flush(i)?;

@@ -86,10 +86,10 @@ impl Report {
 
     /// Writes `BASE.json` and `BASE.md`.
     pub fn write(&self, base: &Path) -> std::io::Result<()> {
-        if let Some(dir) = base.parent() {
-            if !dir.as_os_str().is_empty() {
-                std::fs::create_dir_all(dir)?;
-            }
+        if let Some(dir) = base.parent()
+            && !dir.as_os_str().is_empty()
+        {
+            std::fs::create_dir_all(dir)?;
         }
         std::fs::write(
             base.with_extension("json"),

@@ -221,7 +221,7 @@ impl Animator {
 
     /// Pushes 16-bit little-endian PCM bytes: the frames they complete.
     fn push_i16(&self, py: Python<'_>, pcm: &[u8]) -> PyResult<Py<PyBytes>> {
-        if pcm.len() % 2 != 0 {
+        if !pcm.len().is_multiple_of(2) {
             return Err(value_error("16-bit samples come in pairs of bytes"));
         }
         let s = pcm
@@ -233,7 +233,7 @@ impl Animator {
 
     /// Pushes little-endian `f32` bytes (samples in `[-1, 1]`): the frames they complete.
     fn push_f32(&self, py: Python<'_>, pcm: &[u8]) -> PyResult<Py<PyBytes>> {
-        if pcm.len() % 4 != 0 {
+        if !pcm.len().is_multiple_of(4) {
             return Err(value_error("f32 samples come in fours of bytes"));
         }
         let s = pcm

@@ -334,17 +334,17 @@ fn import_one(
     let audio = wav::read(&src.wav)?;
     let duration = audio.seconds();
     let phones = labels::read_any(phones_path)?;
-    if let Some(last) = phones.last() {
-        if last.end > duration + 0.05 {
-            return Err(layout_err(
-                phones_path,
-                format!(
-                    "phones run to {:.3} s but {} lasts {duration:.3} s: wrong pairing or time unit",
-                    last.end,
-                    src.wav.display()
-                ),
-            ));
-        }
+    if let Some(last) = phones.last()
+        && last.end > duration + 0.05
+    {
+        return Err(layout_err(
+            phones_path,
+            format!(
+                "phones run to {:.3} s but {} lasts {duration:.3} s: wrong pairing or time unit",
+                last.end,
+                src.wav.display()
+            ),
+        ));
     }
     let mut frames = landmarks::read_csv(lm_path)?.frames;
     let fits = (duration * opts.fps).ceil() as usize;

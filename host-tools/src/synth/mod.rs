@@ -241,7 +241,7 @@ pub fn voice(i: usize, preset: Preset) -> Voice {
     let mut v = pool[i % pool.len()];
     let round = (i / pool.len()) as f64;
     v.f0_mean *= 1.0 + 0.07 * round;
-    v.stretch *= 1.0 + 0.04 * round * if i % 2 == 0 { 1.0 } else { -1.0 };
+    v.stretch *= 1.0 + 0.04 * round * if i.is_multiple_of(2) { 1.0 } else { -1.0 };
     v
 }
 

@@ -126,7 +126,7 @@ impl Sentence {
         match kind {
             Text::Grid => Sentence::grid(rng),
             Text::Varied => Sentence::varied(rng, u),
-            Text::Mixed if u % 2 == 0 => Sentence::grid(rng),
+            Text::Mixed if u.is_multiple_of(2) => Sentence::grid(rng),
             Text::Mixed => Sentence::varied(rng, u),
         }
     }

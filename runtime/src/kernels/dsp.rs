@@ -739,7 +739,7 @@ pub fn max_pool_i8(
     stride: usize,
     out: &mut [i8],
 ) {
-    if filters == 0 || filters % 4 != 0 {
+    if filters == 0 || !filters.is_multiple_of(4) {
         return super::reference::max_pool_i8(x, len, filters, pool, stride, out);
     }
     let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;

@@ -103,7 +103,7 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
     if lo == 0
         || span == 0
         || x.len() != c * l
-        || out.len() % lo != 0
+        || !out.len().is_multiple_of(lo)
         || w.len() != out.len() / lo * span
     {
         return super::reference::conv_i8(x, c, l, w, k, out);
@@ -164,7 +164,11 @@ pub fn filterbank_f32(
 /// as four, transposed with shifts and masks (row and column counts that are multiples of four;
 /// others go to the reference).
 pub fn transpose_i8(x: &[i8], rows: usize, cols: usize, out: &mut [i8]) {
-    if rows % 4 != 0 || cols % 4 != 0 || x.len() < rows * cols || out.len() < rows * cols {
+    if !rows.is_multiple_of(4)
+        || !cols.is_multiple_of(4)
+        || x.len() < rows * cols
+        || out.len() < rows * cols
+    {
         return super::reference::transpose(x, rows, cols, out);
     }
     let x: &[u8] = bytemuck::cast_slice(x);
@@ -248,7 +252,7 @@ pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f3
     if lo == 0
         || span == 0
         || x.len() != c * l
-        || out.len() % lo != 0
+        || !out.len().is_multiple_of(lo)
         || w.len() != 4 * (out.len() / lo * span)
     {
         return super::reference::conv_f32(x, c, l, w, k, out);

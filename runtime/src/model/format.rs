@@ -154,7 +154,7 @@ impl Windows {
     pub fn is_centred(&self, ratio: u16) -> bool {
         let odd = |x: u16| x % 2 == 1;
         ratio > 0
-            && self.audio % ratio == 0
+            && self.audio.is_multiple_of(ratio)
             && odd(self.audio / ratio)
             && odd(self.phones)
             && odd(self.output)

@@ -269,7 +269,13 @@ impl TestModel {
     /// [`TestModel::extreme_blob`], which also puts the frame and input scale at their limits.
     pub fn at_the_limits(mut self, seed: u64) -> TestModel {
         let mut rng = Lcg(seed);
-        let mut sign = move || if rng.next() % 2 == 0 { 1.0f32 } else { -1.0 };
+        let mut sign = move || {
+            if rng.next().is_multiple_of(2) {
+                1.0f32
+            } else {
+                -1.0
+            }
+        };
         let floats = |v: &mut Vec<u8>, magnitude: f32, sign: &mut dyn FnMut() -> f32| {
             for c in v.chunks_exact_mut(4) {
                 c.copy_from_slice(&(magnitude * sign()).to_le_bytes());
