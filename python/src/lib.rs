@@ -73,8 +73,8 @@ impl Model {
         let mut model = {
             let m = RtModel::from_bytes(&bytes)
                 .map_err(|e| value_error(format!("{where_}: the model file is refused: {e}")))?;
-            let req = speechface::with_fft_len!(m.geometry().fft_len, N => RtAnimator::<N>::requirements(&m))
-                .ok_or_else(|| value_error(format!("{where_}: its FFT length is not supported")))?;
+            let req = speechface_host::runtime::requirements(&m)
+                .map_err(|e| value_error(format!("{where_}: {e}")))?;
             let cfg = m.mfsc_config();
             Model {
                 name: m.name().to_owned(),
@@ -100,63 +100,64 @@ enum Cmd {
     Finish,
 }
 
-/// The animator's thread: owns the model, the workspace and the animator.
+/// The animator's thread: owns the model, the workspace and the animator. If it cannot start
+/// one, every command is answered with the reason.
 fn serve(bytes: Vec<u8>, fps: f64, rx: Receiver<Cmd>, tx: Sender<Result<Vec<f32>, String>>) {
-    let model = match RtModel::from_bytes(&bytes) {
-        Ok(m) => m,
-        Err(e) => {
-            for _ in rx {
-                let _ = tx.send(Err(e.to_string()));
+    let refused = match RtModel::from_bytes(&bytes) {
+        Ok(model) => speechface::with_fft_len!(model.geometry().fft_len, N => {
+            let req = RtAnimator::<N>::requirements(&model);
+            let mut ws = vec![0u32; req.workspace_words];
+            match RtAnimator::<N>::new(&model, &mut ws) {
+                Ok(anim) => {
+                    let lips = LipVisemes::new(BlendshapeConfig::DEFAULT, fps);
+                    animate_commands(anim, lips, &rx, &tx);
+                    return;
+                }
+                Err(e) => e.to_string(),
             }
-            return;
-        }
+        })
+        .unwrap_or_else(|| "the model's FFT length is not supported".into()),
+        Err(e) => e.to_string(),
     };
-    let ran = speechface::with_fft_len!(model.geometry().fft_len, N => {
-        let req = RtAnimator::<N>::requirements(&model);
-        let mut ws = vec![0u32; req.workspace_words];
-        match RtAnimator::<N>::new(&model, &mut ws) {
-            Ok(mut anim) => {
-                let mut lips = LipVisemes::new(BlendshapeConfig::DEFAULT, fps);
-                for cmd in &rx {
-                    let mut out = Vec::new();
-                    let reply = match cmd {
-                        Cmd::I16(s) => {
-                            anim.push_i16(&s, |f| record(&mut out, &mut lips, f));
-                            Ok(out)
-                        }
-                        Cmd::F32(s) => {
-                            anim.push_f32(&s, |f| record(&mut out, &mut lips, f));
-                            Ok(out)
-                        }
-                        Cmd::Phone(p, t) => anim
-                            .push_phone(p, t)
-                            .map(|()| out)
-                            .map_err(|e| format!("phone event refused: {e}")),
-                        Cmd::Viewport(v) => {
-                            anim.set_viewport(v);
-                            Ok(out)
-                        }
-                        Cmd::Finish => {
-                            anim.finish(|f| record(&mut out, &mut lips, f));
-                            lips.reset();
-                            Ok(out)
-                        }
-                    };
-                    if tx.send(reply).is_err() {
-                        break;
-                    }
-                }
+    for _ in &rx {
+        let _ = tx.send(Err(refused.clone()));
+    }
+}
+
+/// Answers each command with the frames it made, until the caller goes.
+fn animate_commands<const N: usize>(
+    mut anim: RtAnimator<'_, '_, N>,
+    mut lips: LipVisemes,
+    rx: &Receiver<Cmd>,
+    tx: &Sender<Result<Vec<f32>, String>>,
+) {
+    for cmd in rx {
+        let mut out = Vec::new();
+        let reply = match cmd {
+            Cmd::I16(s) => {
+                anim.push_i16(&s, |f| record(&mut out, &mut lips, f));
+                Ok(out)
             }
-            Err(e) => {
-                for _ in &rx {
-                    let _ = tx.send(Err(e.to_string()));
-                }
+            Cmd::F32(s) => {
+                anim.push_f32(&s, |f| record(&mut out, &mut lips, f));
+                Ok(out)
             }
-        }
-    });
-    if ran.is_none() {
-        for _ in &rx {
-            let _ = tx.send(Err("the model's FFT length is not supported".into()));
+            Cmd::Phone(p, t) => anim
+                .push_phone(p, t)
+                .map(|()| out)
+                .map_err(|e| format!("phone event refused: {e}")),
+            Cmd::Viewport(v) => {
+                anim.set_viewport(v);
+                Ok(out)
+            }
+            Cmd::Finish => {
+                anim.finish(|f| record(&mut out, &mut lips, f));
+                lips.reset();
+                Ok(out)
+            }
+        };
+        if tx.send(reply).is_err() {
+            break;
         }
     }
 }
