@@ -75,6 +75,29 @@ pub fn events_source() -> String {
     s
 }
 
+/// `ffi/c/firmware/events.h`: the same events for the C firmware example.
+pub fn events_c_source() -> String {
+    let mut s = String::new();
+    writeln!(
+        s,
+        "/* Phone events of the bundled clip (CMU ARCTIC a0009): phone index and start time (s).\n \
+         * Generated from `tests/data/arctic_a0009_phone.lab` by `tests/src/firmware.rs` (the Rust\n \
+         * firmware's `events.rs` holds the same); regenerate with\n \
+         * `SPEECHFACE_BLESS=1 cargo test -p speechface-tests --test firmware_snapshot`. */\n\
+         #ifndef SPEECHFACE_FIRMWARE_EVENTS_H\n\
+         #define SPEECHFACE_FIRMWARE_EVENTS_H\n\n\
+         #include <stdint.h>\n\n\
+         /* (phone index as sf_phone_parse gives it, start time in seconds), in time order. */\n\
+         static const struct {{\n    uint8_t phone;\n    double start;\n}} EVENTS[] = {{"
+    )
+    .unwrap();
+    for (p, t) in events() {
+        writeln!(s, "    {{{}, {t:?}}}, /* {} */", p.index(), p.name()).unwrap();
+    }
+    writeln!(s, "}};\n\n#endif").unwrap();
+    s
+}
+
 fn precision(model: &Model<'_>) -> &'static str {
     match model.precision() {
         Precision::Int8 => "int8",

@@ -4,7 +4,7 @@
 //! `firmware-example/expected/qemu.txt`). Re-bless: `SPEECHFACE_BLESS=1 cargo test -p
 //! speechface-tests --test firmware_snapshot`.
 
-use speechface_tests::firmware::{MODELS, events_source, expected_log, root};
+use speechface_tests::firmware::{MODELS, events_c_source, events_source, expected_log, root};
 use speechface_tests::{check_file, data};
 
 #[test]
@@ -13,6 +13,11 @@ fn the_firmware_streams_the_clip_s_own_phone_events() {
         &root().join("firmware-example/src/events.rs"),
         &events_source(),
         "the firmware's phone events",
+    );
+    check_file(
+        &root().join("ffi/c/firmware/events.h"),
+        &events_c_source(),
+        "the C firmware's phone events",
     );
 }
 
