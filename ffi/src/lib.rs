@@ -891,13 +891,11 @@ pub unsafe extern "C" fn sf_animator_push_i16(
     user: *mut c_void,
 ) -> i32 {
     // SAFETY: the caller's contract.
-    let samples = match unsafe { bytes(samples, count) } {
-        Ok(s) => s,
-        Err(s) => return s.into(),
-    };
-    let mut emit = emitter(on_frame, user);
-    // SAFETY: the caller's contract.
-    unsafe { with_animator(a, |anim| frames(anim.push_i16(samples, &mut emit))) }
+    unsafe {
+        push(a, samples, count, on_frame, user, |anim, x, emit| {
+            anim.push_i16(x, emit)
+        })
+    }
 }
 
 /// [`sf_animator_push_i16`] for `f32` samples, nominally in `[-1, 1)` (NaN and out-of-range
@@ -914,13 +912,33 @@ pub unsafe extern "C" fn sf_animator_push_f32(
     user: *mut c_void,
 ) -> i32 {
     // SAFETY: the caller's contract.
+    unsafe {
+        push(a, samples, count, on_frame, user, |anim, x, emit| {
+            anim.push_f32(x, emit)
+        })
+    }
+}
+
+/// Both pushes: `count` samples at `samples` through `f` on the animator at `a`.
+///
+/// # Safety
+/// As [`sf_animator_push_i16`].
+unsafe fn push<T>(
+    a: *mut SfAnimator,
+    samples: *const T,
+    count: usize,
+    on_frame: SfFrameFn,
+    user: *mut c_void,
+    f: impl FnOnce(&mut dyn Anim, &[T], &mut dyn FnMut(&AnimFrame<'_>)) -> usize,
+) -> i32 {
+    // SAFETY: the caller's contract.
     let samples = match unsafe { bytes(samples, count) } {
         Ok(s) => s,
         Err(s) => return s.into(),
     };
     let mut emit = emitter(on_frame, user);
     // SAFETY: the caller's contract.
-    unsafe { with_animator(a, |anim| frames(anim.push_f32(samples, &mut emit))) }
+    unsafe { with_animator(a, |anim| frames(f(anim, samples, &mut emit))) }
 }
 
 /// Ends the signal: hands out the frames still in the lookahead, then starts afresh (queued

@@ -183,6 +183,17 @@ fn same_frames(name: &str, chunk: usize) {
     } else {
         Vec::new()
     };
+    let mut record = |f: &speechface::animator::AnimFrame<'_>| {
+        want.push((
+            f.index,
+            f.pca.to_vec(),
+            *f.landmarks,
+            f.blendshapes(&BlendshapeConfig::DEFAULT),
+            f.visemes(&mut lip),
+            rig.update(f.landmarks),
+            f.phone.index() as u32,
+        ))
+    };
     let mut next = 0;
     let user = (&raw mut c).cast::<c_void>();
     let mut counted = 0;
@@ -199,31 +210,11 @@ fn same_frames(name: &str, chunk: usize) {
         let n = unsafe { sf_animator_push_i16(a, part.as_ptr(), part.len(), Some(collect), user) };
         assert!(n >= 0, "{}", message(n));
         counted += n as usize;
-        anim.push_i16(part, |f| {
-            want.push((
-                f.index,
-                f.pca.to_vec(),
-                *f.landmarks,
-                f.blendshapes(&BlendshapeConfig::DEFAULT),
-                f.visemes(&mut lip),
-                rig.update(f.landmarks),
-                f.phone.index() as u32,
-            ))
-        });
+        anim.push_i16(part, &mut record);
     }
     let n = unsafe { sf_animator_finish(a, Some(collect), user) };
     counted += n as usize;
-    anim.finish(|f| {
-        want.push((
-            f.index,
-            f.pca.to_vec(),
-            *f.landmarks,
-            f.blendshapes(&BlendshapeConfig::DEFAULT),
-            f.visemes(&mut lip),
-            rig.update(f.landmarks),
-            f.phone.index() as u32,
-        ))
-    });
+    anim.finish(&mut record);
     assert_eq!(counted, c.frames.len());
     assert_eq!(c.frames.len(), want.len());
     assert_eq!(want.len(), 78);
