@@ -74,4 +74,15 @@ else
     echo "FAIL C firmware stack high-water '${stack}' B (budget $stack_limit B)"; status=1
 fi
 size -A "$elf" | awk '$1 ~ /^\.(vectors|text|rodata|data|bss)$/ { printf "  %-9s %7d B\n", $1, $2 }'
+
+# The library for the other cores: Cortex-M0+ (RP2040), M3 (STM32F1), M33 (RP2350, nRF54; its
+# DSP instructions with target-cpu=cortex-m33), RISC-V RV32IMC (ESP32-C3).
+for t in thumbv6m-none-eabi thumbv7m-none-eabi thumbv8m.main-none-eabihf riscv32imc-unknown-none-elf; do
+    features=fft-512,signatures
+    rustflags=""
+    if [ "$t" = thumbv8m.main-none-eabihf ]; then features=$features,dsp; rustflags="-C target-cpu=cortex-m33"; fi
+    RUSTFLAGS="$rustflags" cargo rustc --quiet --locked -p speechface-ffi --release --target "$t" \
+        --no-default-features --features "$features" --crate-type staticlib
+    echo "ok   libspeechface_ffi.a builds for $t ($features)"
+done
 exit $status

@@ -1,69 +1,117 @@
 #!/usr/bin/env bash
-# The firmware example, checked: builds it, runs it in QEMU (mps2-an386), and compares its log,
-# line for line, with the log the host runtime computes for the same model and clip (written
-# afresh by the tests crate) and with the committed snapshot `expected/qemu.txt`; then checks the
-# section sizes, the painted stack's high-water mark and the MFSC and network instruction counts
-# against `budgets.txt`.
-# Needs qemu-system-arm, defmt-print and GNU size (.ci/check installs them).
-# Usage: firmware-example/check.sh [OUT_DIR]   (OUT_DIR keeps the logs; default: a temp folder)
+# The firmware example, checked on four Arm cores: builds it for each target, runs it in QEMU on
+# the board model for its core (qemu-run.sh), and compares its log, line for line, with the log
+# the host runtime computes for the same models and clip (written afresh by the tests crate)
+# and with the committed snapshot `expected/qemu.txt`; then checks the section sizes, the painted
+# stack's high-water mark and the MFSC and network instruction counts against the budgets:
+# `budgets.txt` for the Cortex-M4F (the main target), `budgets-cores.txt` for the others. Ends
+# with the real-time table (instructions per second at 25 fps on a named part of each core).
+#   thumbv7em-none-eabihf   Cortex-M4F  mps2-an386   DSP kernels
+#   thumbv8m.main-none-eabihf  Cortex-M33  mps2-an505   DSP kernels (target-cpu=cortex-m33)
+#   thumbv7m-none-eabi      Cortex-M3   mps2-an385   portable kernels, soft float
+#   thumbv6m-none-eabi      Cortex-M0+  mps2-an385   portable kernels, soft float (Armv6-M code
+#                                       on the M3 model: the same instructions an M0+ runs)
+# Needs qemu-system-arm, defmt-print, GNU size and the four rustup targets (.ci/check installs
+# them).
+# Usage: firmware-example/check.sh [OUT_DIR] [TARGET…]   (OUT_DIR keeps the logs; default: a
+# temp folder; TARGETs: default all four)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 out="${1:-$(mktemp -d)}"
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(thumbv7em-none-eabihf thumbv8m.main-none-eabihf thumbv7m-none-eabi thumbv6m-none-eabi)
 mkdir -p "$out"
+target_dir="${CARGO_TARGET_DIR:-$here/target}"
 
 echo "host: expected log from the host runtime"
 (cd "$root" && cargo run --quiet --locked -p speechface-tests --example firmware_expected -- "$out/host.txt")
 
-echo "firmware: build"
-(cd "$here" && cargo build --release --locked --quiet)
-target_dir="${CARGO_TARGET_DIR:-$here/target}"
-elf="$target_dir/thumbv7em-none-eabihf/release/speechface-firmware"
-
-echo "firmware: run in QEMU"
-(cd "$here" && ICOUNT=1 timeout 600 ./qemu-run.sh "$elf") > "$out/qemu-full.txt"
-grep -v '^measure: ' "$out/qemu-full.txt" > "$out/qemu.txt" || true
-
 status=0
-compare() {
-    if diff -u "$2" "$out/qemu.txt" > "$out/diff-$1.txt"; then
-        echo "ok   firmware log = $1 ($(wc -l < "$out/qemu.txt") lines)"
-    else
-        echo "FAIL firmware log differs from $1:"; head -20 "$out/diff-$1.txt"; status=1
-    fi
-}
-compare "host runtime" "$out/host.txt"
-compare "committed snapshot" "$here/expected/qemu.txt"
+declare -A table
+run_target() {
+    local target=$1 dir="$out/$1" features=()
+    mkdir -p "$dir"
+    case $target in thumbv7m-* | thumbv6m-*) features=(--no-default-features) ;; esac
+    echo
+    echo "== $target: build, run in QEMU"
+    (cd "$here" && cargo build --release --locked --quiet --target "$target" "${features[@]}")
+    local elf="$target_dir/$target/release/speechface-firmware"
+    (cd "$here" && ICOUNT=1 timeout 900 ./qemu-run.sh "$elf") > "$dir/qemu-full.txt"
+    grep -v '^measure: ' "$dir/qemu-full.txt" > "$dir/qemu.txt" || true
+    compare() {
+        if diff -u "$2" "$dir/qemu.txt" > "$dir/diff-$1.txt"; then
+            echo "ok   firmware log = $1 ($(wc -l < "$dir/qemu.txt") lines)"
+        else
+            echo "FAIL firmware log differs from $1:"; head -20 "$dir/diff-$1.txt"; status=1
+        fi
+    }
+    compare "host runtime" "$out/host.txt"
+    compare "committed snapshot" "$here/expected/qemu.txt"
 
-# Section sizes (GNU size, SysV format) and the stack high-water mark the firmware printed.
-declare -A got
-while read -r name size _; do
-    case $name in
-        .vector_table) got[vectors]=$size ;;
-        .text) got[text]=$size ;;
-        .rodata) got[rodata]=$size ;;
-        .data) got[data]=$size ;;
-        .bss) got[bss]=$size ;;
+    # Section sizes (GNU size, SysV format) and the stack high-water mark the firmware printed.
+    declare -A got=()
+    while read -r name size _; do
+        case $name in
+            .vector_table) got[vectors]=$size ;;
+            .text) got[text]=$size ;;
+            .rodata) got[rodata]=$size ;;
+            .data) got[data]=$size ;;
+            .bss) got[bss]=$size ;;
+        esac
+    done < <(size -A "$elf")
+    got[stack]=$(sed -n 's/^measure: stack high-water \([0-9]*\) B.*/\1/p' "$dir/qemu-full.txt")
+    if [ -z "${got[stack]}" ]; then echo "FAIL no stack high-water line in the firmware log"; status=1; return; fi
+    # Speed, from the QEMU instruction counts (deterministic with -icount shift=0): instructions
+    # per audio frame of MFSC, and per video frame of the network in milli-instructions per MAC
+    # (the integer arithmetic of the shell).
+    got[mfsc]=$(sed -n 's/^measure: mfsc \([0-9]*\) instructions per audio frame.*/\1/p' "$dir/qemu-full.txt")
+    local net net_instructions net_macs
+    net=$(sed -n 's/^measure: network \([0-9]*\) instructions per video frame, \([0-9]*\) MACs.*/\1 \2/p' "$dir/qemu-full.txt")
+    if [ -z "${got[mfsc]}" ] || [ -z "$net" ]; then echo "FAIL no MFSC or network count in the firmware log"; status=1; return; fi
+    read -r net_instructions net_macs <<< "$net"
+    got[net_mpm]=$(( (net_instructions * 1000 + net_macs - 1) / net_macs ))
+    got[flash]=$((got[vectors] + got[text] + got[rodata] + got[data]))
+    got[ram]=$((got[data] + got[bss] + got[stack]))
+    got[animator]=$(sed -n 's/^measure: animator \([0-9]*\) instructions per video frame.*/\1/p' "$dir/qemu-full.txt")
+    got[live]=$(sed -n 's/^measure: live animator \([0-9]*\) instructions per video frame.*/\1/p' "$dir/qemu-full.txt")
+    table[$target]="${got[animator]} ${got[live]} ${got[mfsc]} ${got[net_mpm]}"
+    printf '%-8s %8s %8s\n' part value limit
+    local name limit v mark
+    while read -r name limit; do
+        v=${got[$name]}
+        if [ "$v" -le "$limit" ]; then mark=ok; else mark=FAIL; status=1; fi
+        printf '%-8s %8d %8d %s\n' "$name" "$v" "$limit" "$mark"
+    done < <(if [ "$target" = thumbv7em-none-eabihf ]; then
+                 grep -v -e '^#' -e '^$' "$here/budgets.txt"
+             else
+                 awk -v t="$target" '$1 == t { print $2, $3 }' "$here/budgets-cores.txt"
+             fi)
+    grep '^measure: ' "$dir/qemu-full.txt" | sed 's/^/  /'
+}
+for t in "${targets[@]}"; do run_target "$t"; done
+
+# Real-time load: 25 video frames (100 MFSC frames) per second of audio; one cycle per
+# instruction (a lower bound: loads and multiplies take more on some of these cores).
+echo
+echo "Real time at 25 fps (instructions per second; load on the part at its clock):"
+printf '%-27s %-22s %14s %14s %8s %8s\n' target part multimodal live mfsc/frame net/MAC
+part() {
+    case $1 in
+        thumbv7em-none-eabihf) echo "STM32F405 168 MHz" ;;
+        thumbv8m.main-none-eabihf) echo "RP2350 150 MHz" ;;
+        thumbv7m-none-eabi) echo "STM32F103 72 MHz" ;;
+        thumbv6m-none-eabi) echo "RP2040 133 MHz" ;;
     esac
-done < <(size -A "$elf")
-got[stack]=$(sed -n 's/^measure: stack high-water \([0-9]*\) B.*/\1/p' "$out/qemu-full.txt")
-if [ -z "${got[stack]}" ]; then echo "FAIL no stack high-water line in the firmware log"; exit 1; fi
-# Speed, from the QEMU instruction counts (deterministic with -icount shift=0): instructions per
-# audio frame of MFSC, and per video frame of the network in milli-instructions per MAC (the
-# integer arithmetic of the shell).
-got[mfsc]=$(sed -n 's/^measure: mfsc \([0-9]*\) instructions per audio frame.*/\1/p' "$out/qemu-full.txt")
-net=$(sed -n 's/^measure: network \([0-9]*\) instructions per video frame, \([0-9]*\) MACs.*/\1 \2/p' "$out/qemu-full.txt")
-if [ -z "${got[mfsc]}" ] || [ -z "$net" ]; then echo "FAIL no MFSC or network count in the firmware log"; exit 1; fi
-read -r net_instructions net_macs <<< "$net"
-got[net_mpm]=$(( (net_instructions * 1000 + net_macs - 1) / net_macs ))
-got[flash]=$((got[vectors] + got[text] + got[rodata] + got[data]))
-got[ram]=$((got[data] + got[bss] + got[stack]))
-printf '%-8s %8s %8s\n' part value limit
-while read -r name limit; do
-    case $name in ''|'#'*) continue ;; esac
-    v=${got[$name]}
-    if [ "$v" -le "$limit" ]; then mark=ok; else mark=FAIL; status=1; fi
-    printf '%-8s %8d %8d %s\n' "$name" "$v" "$limit" "$mark"
-done < "$here/budgets.txt"
-grep '^measure: ' "$out/qemu-full.txt" | sed 's/^/  /'
+}
+for t in "${targets[@]}"; do
+    [ -n "${table[$t]:-}" ] || continue
+    read -r mm live mfsc mpm <<< "${table[$t]}"
+    p=$(part "$t"); mhz=${p% MHz}; mhz=${mhz##* }
+    printf '%-27s %-22s %7d.%d M %3d%% %7d.%d M %3d%% %8d %5d.%03d\n' "$t" "$p" \
+        $((mm * 25 / 1000000)) $((mm * 25 / 100000 % 10)) $((mm * 25 / (mhz * 10000))) \
+        $((live * 25 / 1000000)) $((live * 25 / 100000 % 10)) $((live * 25 / (mhz * 10000))) \
+        "$mfsc" $((mpm / 1000)) $((mpm % 1000))
+done
 exit $status

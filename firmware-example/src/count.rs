@@ -1,15 +1,19 @@
 //! Instruction counting. Under QEMU with `-icount shift=0` (`ICOUNT=1 ./qemu-run.sh`) every
-//! instruction takes exactly 1 ns of virtual time, and SysTick, clocked by the 25 MHz core clock
-//! of the MPS2 board model, ticks once per 40 instructions: a pair of readings counts the
-//! instructions between them to ±40. Counts here are taken over many calls (a whole clip, or
+//! instruction takes exactly 1 ns of virtual time, and SysTick, clocked by the core clock of the
+//! MPS2 board model (25 MHz on the AN385 and AN386, 20 MHz on the AN505), ticks once per 40 (50)
+//! instructions: a pair of readings counts the instructions between them to ±40 (±50). Counts here are taken over many calls (a whole clip, or
 //! repeated calls), so the error per call is a fraction of an instruction. On real hardware the
 //! same readings count core cycles instead.
 
 use cortex_m::peripheral::SYST;
 use cortex_m::peripheral::syst::SystClkSource;
 
-/// Instructions per SysTick tick under `-icount shift=0` on `mps2-an386`.
+/// Instructions per SysTick tick under `-icount shift=0` on `mps2-an385` and `mps2-an386`.
+#[cfg(not(board_an505))]
 pub const PER_TICK: u64 = 40;
+/// Instructions per SysTick tick under `-icount shift=0` on `mps2-an505`.
+#[cfg(board_an505)]
+pub const PER_TICK: u64 = 50;
 
 /// A free-running SysTick.
 pub struct Counter {

@@ -9,7 +9,7 @@
 //!
 //! Porting to a board: implement [`clip::AudioSource`] for its I2S/ADC driver, pass its PWM
 //! channels (any `embedded_hal::pwm::SetDutyCycle`) to [`actuators::Actuators`], put its memory
-//! in `memory.x`, and swap `defmt-semihosting` for `defmt-rtt` (see README).
+//! in a memory map of `memory/`, and swap `defmt-semihosting` for `defmt-rtt` (see README).
 #![no_std]
 #![no_main]
 
@@ -163,7 +163,7 @@ fn run() -> Result<(), Failure> {
         counter.since(t)
     );
     let cases = kernel_check()? + pool_check()? + f32_check()?;
-    defmt::println!("kernels: fast (DSP) = reference on {=u32} cases", cases);
+    defmt::println!("kernels: fast = reference on {=u32} cases", cases);
     mfsc_check(wav)?;
     mfsc_count(wav, &counter)?;
     let req = Animator::<FFT>::requirements(&model);

@@ -130,7 +130,7 @@ pub fn expected_log() -> String {
     )
     .unwrap();
     // The firmware's own check of its DSP kernels against the reference kernels (29 shapes).
-    writeln!(s, "kernels: fast (DSP) = reference on 29 cases").unwrap();
+    writeln!(s, "kernels: fast = reference on 29 cases").unwrap();
     let mfsc = runtime_mfsc(&MfscConfig::grid(16_000), audio.samples());
     writeln!(
         s,
