@@ -26,10 +26,13 @@ gcc -std=c99 -Wall -Wextra -Werror -pedantic -O2 -Iffi/include ffi/c/animate_wav
     "$target_dir/release/libspeechface_ffi.a" -lm -lpthread -ldl -o "$out/animate_wav"
 clip=host-tools/assets/arctic_a0009.wav
 for model in tiny-audio tiny-audio-live; do
-    cargo run --quiet --locked -p speechface-host --bin speechface -- animate "models/$model.sfm" \
-        "$clip" --no-video --out "$out/$model" > /dev/null
-    "$out/animate_wav" "models/$model.sfm" "$clip" "$out/$model.csv" 2> "$out/$model.err"
-    python3 ffi/test/compare_csv.py "$out/$model.csv" "$out/$model/landmarks.json" || status=1
+    for front in f32 fixed; do
+        cargo run --quiet --locked -p speechface-host --bin speechface -- animate "models/$model.sfm" \
+            "$clip" --no-video --front-end "$front" --out "$out/$model-$front" > /dev/null
+        flag=(); [ "$front" = fixed ] && flag=(--fixed)
+        "$out/animate_wav" "${flag[@]}" "models/$model.sfm" "$clip" "$out/$model-$front.csv" 2> "$out/$model.err"
+        python3 ffi/test/compare_csv.py "$out/$model-$front.csv" "$out/$model-$front/landmarks.json" || status=1
+    done
 done
 # Refusals: a WAV where the model should be, a model that reads phones.
 if "$out/animate_wav" "$clip" "$clip" "$out/bad.csv" 2> "$out/bad.err"; then
@@ -47,7 +50,7 @@ fi
 
 echo "firmware: libspeechface_ffi.a for thumbv7em-none-eabihf and the C firmware"
 cargo rustc --quiet --locked -p speechface-ffi --release --target thumbv7em-none-eabihf \
-    --no-default-features --features fft-512,dsp,signatures --crate-type staticlib
+    --no-default-features --features fft-512,f32-front-end,dsp,signatures --crate-type staticlib
 elf="$out/speechface-c-firmware.elf"
 arm-none-eabi-gcc -std=c99 -Wall -Wextra -Werror -O2 -mcpu=cortex-m4 -mthumb -mfloat-abi=hard \
     -mfpu=fpv4-sp-d16 -ffunction-sections -fdata-sections -ffreestanding -nostdlib \
@@ -59,7 +62,7 @@ timeout 600 qemu-system-arm -machine mps2-an386 -cpu cortex-m4 -nographic \
     -semihosting-config enable=on,target=native -kernel "$elf" > "$out/c-firmware-full.txt" \
     || { echo "FAIL the C firmware exited with status $?"; tail -3 "$out/c-firmware-full.txt"; exit 1; }
 grep -v '^measure: ' "$out/c-firmware-full.txt" > "$out/c-firmware.txt" || true
-grep -v -e '^kernels: ' -e '^mfsc grid ' "$out/host.txt" > "$out/host-animator.txt"
+grep -v -e '^kernels: ' -e '^mfsc grid ' -e '^mfsc fixed grid ' "$out/host.txt" > "$out/host-animator.txt"
 if diff -u "$out/host-animator.txt" "$out/c-firmware.txt" > "$out/diff-c-firmware.txt"; then
     echo "ok   C firmware log = the host runtime's ($(wc -l < "$out/c-firmware.txt") lines)"
 else
@@ -78,9 +81,11 @@ size -A "$elf" | awk '$1 ~ /^\.(vectors|text|rodata|data|bss)$/ { printf "  %-9s
 # The library for the other cores: Cortex-M0+ (RP2040), M3 (STM32F1), M33 (RP2350, nRF54; its
 # DSP instructions with target-cpu=cortex-m33), RISC-V RV32IMC (ESP32-C3).
 for t in thumbv6m-none-eabi thumbv7m-none-eabi thumbv8m.main-none-eabihf riscv32imc-unknown-none-elf; do
-    features=fft-512,signatures
+    features=fft-512,fixed-front-end,signatures
     rustflags=""
-    if [ "$t" = thumbv8m.main-none-eabihf ]; then features=$features,dsp; rustflags="-C target-cpu=cortex-m33"; fi
+    if [ "$t" = thumbv8m.main-none-eabihf ]; then
+        features=fft-512,f32-front-end,dsp,signatures; rustflags="-C target-cpu=cortex-m33"
+    fi
     RUSTFLAGS="$rustflags" cargo rustc --quiet --locked -p speechface-ffi --release --target "$t" \
         --no-default-features --features "$features" --crate-type staticlib
     echo "ok   libspeechface_ffi.a builds for $t ($features)"

@@ -25,15 +25,21 @@ targets=("$@")
 mkdir -p "$out"
 target_dir="${CARGO_TARGET_DIR:-$here/target}"
 
-echo "host: expected log from the host runtime"
+echo "host: expected logs from the host runtime (f32 and integer front-ends)"
 (cd "$root" && cargo run --quiet --locked -p speechface-tests --example firmware_expected -- "$out/host.txt")
+(cd "$root" && cargo run --quiet --locked -p speechface-tests --example firmware_expected -- "$out/host-fixed.txt" --fixed)
 
 status=0
 declare -A table
 run_target() {
-    local target=$1 dir="$out/$1" features=()
+    local target=$1 dir="$out/$1" features=() host="$out/host.txt" snapshot="$here/expected/qemu.txt"
     mkdir -p "$dir"
-    case $target in thumbv7m-* | thumbv6m-*) features=(--no-default-features) ;; esac
+    # No FPU, no DSP: the portable kernels and the integer front-end.
+    case $target in
+        thumbv7m-* | thumbv6m-*)
+            features=(--no-default-features --features fixed)
+            host="$out/host-fixed.txt" snapshot="$here/expected/qemu-fixed.txt" ;;
+    esac
     echo
     echo "== $target: build, run in QEMU"
     (cd "$here" && cargo build --release --locked --quiet --target "$target" "${features[@]}")
@@ -47,8 +53,8 @@ run_target() {
             echo "FAIL firmware log differs from $1:"; head -20 "$dir/diff-$1.txt"; status=1
         fi
     }
-    compare "host runtime" "$out/host.txt"
-    compare "committed snapshot" "$here/expected/qemu.txt"
+    compare "host runtime" "$host"
+    compare "committed snapshot" "$snapshot"
 
     # Section sizes (GNU size, SysV format) and the stack high-water mark the firmware printed.
     declare -A got=()
@@ -67,6 +73,7 @@ run_target() {
     # per audio frame of MFSC, and per video frame of the network in milli-instructions per MAC
     # (the integer arithmetic of the shell).
     got[mfsc]=$(sed -n 's/^measure: mfsc \([0-9]*\) instructions per audio frame.*/\1/p' "$dir/qemu-full.txt")
+    got[mfsc_fixed]=$(sed -n 's/^measure: mfsc fixed \([0-9]*\) instructions per audio frame.*/\1/p' "$dir/qemu-full.txt")
     local net net_instructions net_macs
     net=$(sed -n 's/^measure: network \([0-9]*\) instructions per video frame, \([0-9]*\) MACs.*/\1 \2/p' "$dir/qemu-full.txt")
     if [ -z "${got[mfsc]}" ] || [ -z "$net" ]; then echo "FAIL no MFSC or network count in the firmware log"; status=1; return; fi
@@ -76,7 +83,7 @@ run_target() {
     got[ram]=$((got[data] + got[bss] + got[stack]))
     got[animator]=$(sed -n 's/^measure: animator \([0-9]*\) instructions per video frame.*/\1/p' "$dir/qemu-full.txt")
     got[live]=$(sed -n 's/^measure: live animator \([0-9]*\) instructions per video frame.*/\1/p' "$dir/qemu-full.txt")
-    table[$target]="${got[animator]} ${got[live]} ${got[mfsc]} ${got[net_mpm]}"
+    table[$target]="${got[animator]} ${got[live]} ${got[mfsc]} ${got[mfsc_fixed]} ${got[net_mpm]}"
     printf '%-8s %8s %8s\n' part value limit
     local name limit v mark
     while read -r name limit; do
@@ -96,7 +103,7 @@ for t in "${targets[@]}"; do run_target "$t"; done
 # instruction (a lower bound: loads and multiplies take more on some of these cores).
 echo
 echo "Real time at 25 fps (instructions per second; load on the part at its clock):"
-printf '%-27s %-22s %14s %14s %8s %8s\n' target part multimodal live mfsc/frame net/MAC
+printf '%-27s %-22s %14s %14s %9s %9s %8s\n' target part multimodal live mfsc-f32 mfsc-int net/MAC
 part() {
     case $1 in
         thumbv7em-none-eabihf) echo "STM32F405 168 MHz" ;;
@@ -107,11 +114,11 @@ part() {
 }
 for t in "${targets[@]}"; do
     [ -n "${table[$t]:-}" ] || continue
-    read -r mm live mfsc mpm <<< "${table[$t]}"
+    read -r mm live mfsc mfsc_fixed mpm <<< "${table[$t]}"
     p=$(part "$t"); mhz=${p% MHz}; mhz=${mhz##* }
-    printf '%-27s %-22s %7d.%d M %3d%% %7d.%d M %3d%% %8d %5d.%03d\n' "$t" "$p" \
+    printf '%-27s %-22s %7d.%d M %3d%% %7d.%d M %3d%% %9d %9d %4d.%03d\n' "$t" "$p" \
         $((mm * 25 / 1000000)) $((mm * 25 / 100000 % 10)) $((mm * 25 / (mhz * 10000))) \
         $((live * 25 / 1000000)) $((live * 25 / 100000 % 10)) $((live * 25 / (mhz * 10000))) \
-        "$mfsc" $((mpm / 1000)) $((mpm % 1000))
+        "$mfsc" "$mfsc_fixed" $((mpm / 1000)) $((mpm % 1000))
 done
 exit $status

@@ -1,11 +1,12 @@
 /* animate_wav: a 16-bit mono WAV through a speechface model, landmarks to CSV, from C.
  *
- *   animate_wav MODEL.sfm IN.wav OUT.csv
+ *   animate_wav [--fixed] MODEL.sfm IN.wav OUT.csv
  *
  * OUT.csv: `frame,time,x0,y0,...,x35,y35`, one row per video frame, the landmarks in the
  * model's 150 px frame, as `speechface animate` writes landmarks.csv (values printed with 9
  * significant digits: every float exactly). The audio goes in 10 ms pushes, as from a sound
  * card. Audio-only models (a multimodal model needs phone events: see the firmware example).
+ * --fixed runs the integer front-end (SF_FRONT_END_FIXED), as on a core without an FPU.
  * Build: see ffi/README.md. Part of speechface's C examples; MIT OR Apache-2.0. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -54,9 +55,15 @@ int main(int argc, char **argv) {
     int32_t s;
     FILE *out;
     int i;
+    uint32_t front_end = SF_FRONT_END_F32;
 
+    if (argc == 5 && strcmp(argv[1], "--fixed") == 0) {
+        front_end = SF_FRONT_END_FIXED;
+        argv++;
+        argc--;
+    }
     if (argc != 4) {
-        fprintf(stderr, "usage: %s MODEL.sfm IN.wav OUT.csv\n", argv[0]);
+        fprintf(stderr, "usage: %s [--fixed] MODEL.sfm IN.wav OUT.csv\n", argv[0]);
         return 2;
     }
     model_bytes = read_file(argv[1], &model_len);
@@ -89,14 +96,14 @@ int main(int argc, char **argv) {
                 argv[2], (unsigned)clip.sample_rate, (unsigned)info.sample_rate, argv[2], (unsigned)info.sample_rate);
         return 1;
     }
-    s = sf_animator_requirements(&model, &req);
+    s = sf_animator_requirements(&model, front_end, &req);
     if (s != SF_OK) {
         fprintf(stderr, "%s: %s\n", argv[1], sf_status_message(s));
         return 1;
     }
     /* malloc's alignment (at least 8 on every host) covers memory_align. */
     memory = malloc(req.memory_bytes);
-    if (!memory || (s = sf_animator_init(memory, req.memory_bytes, &model, &anim)) != SF_OK) {
+    if (!memory || (s = sf_animator_init(memory, req.memory_bytes, &model, front_end, &anim)) != SF_OK) {
         fprintf(stderr, "%s: %s\n", argv[1], memory ? sf_status_message(s) : "out of memory");
         return 1;
     }

@@ -100,9 +100,14 @@ enum sf_status
    */
   SF_ERR_SIGNATURES_NOT_BUILT = -6,
   /**
-   * An argument is out of range (a non-finite or non-positive scale, a name buffer too small).
+   * An argument is out of range (a non-finite or non-positive scale, a name buffer too small,
+   * a front-end that is not an `sf_front_end`).
    */
   SF_ERR_INVALID_ARGUMENT = -7,
+  /**
+   * The library was built without the front-end asked for.
+   */
+  SF_ERR_FRONT_END_NOT_BUILT = -8,
   /**
    * The file does not start with the magic bytes `SFMD`: not a speechface model.
    */
@@ -169,6 +174,32 @@ enum sf_status
 typedef enum sf_status sf_status;
 #else
 typedef int32_t sf_status;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+/**
+ * Which MFSC front-end an animator runs (`sf_animator_requirements`, `sf_animator_init`).
+ */
+enum sf_front_end
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  /**
+   * The `f32` front-end: for cores with an FPU (Cortex-M4F, M7, M33, hosts).
+   */
+  SF_FRONT_END_F32 = 0,
+  /**
+   * The integer front-end (`speechface::mfsc::MfscFixed`): for cores without one (Cortex-M0+,
+   * M3, RISC-V RV32IMC); within a few thousandths of a ln unit of the `f32` one.
+   */
+  SF_FRONT_END_FIXED = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum sf_front_end sf_front_end;
+#else
+typedef uint32_t sf_front_end;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
@@ -431,25 +462,27 @@ int32_t sf_model_open_signed(const uint8_t *bytes, size_t len, const uint8_t *pu
 int32_t sf_model_get_info(const struct sf_model *model, struct sf_model_info *out);
 
 /**
- * What an animator for `model` needs, into `*out`: the memory to give `sf_animator_init` and
- * the lookahead. `SF_ERR_FFT_NOT_BUILT` if the library lacks the model's front-end.
+ * What an animator for `model` with front-end `front_end` (an `sf_front_end`) needs, into
+ * `*out`: the memory to give `sf_animator_init` and the lookahead. `SF_ERR_FFT_NOT_BUILT` or
+ * `SF_ERR_FRONT_END_NOT_BUILT` if the library lacks the model's FFT length or that front-end.
  *
  * # Safety
  * `model` points to an `sf_model`; `out` to a writable `sf_requirements`.
  */
-int32_t sf_animator_requirements(const struct sf_model *model, struct sf_requirements *out);
+int32_t sf_animator_requirements(const struct sf_model *model, uint32_t front_end, struct sf_requirements *out);
 
 /**
- * Builds an animator for `model` in `memory` (`len` bytes, at least
- * `sf_requirements.memory_bytes`, aligned to `memory_align`) and sets `*out` to it. The
- * animator borrows `model`, which must stay where it is, opened, as long as the animator is
- * used. Building again in the same memory starts afresh.
+ * Builds an animator for `model` with front-end `front_end` (an `sf_front_end`) in `memory`
+ * (`len` bytes, at least `sf_requirements.memory_bytes` for that front-end, aligned to
+ * `memory_align`) and sets `*out` to it. The animator borrows `model`, which must stay where it
+ * is, opened, as long as the animator is used. Building again in the same memory starts
+ * afresh.
  *
  * # Safety
  * `memory` is valid for writes of `len` bytes and used for nothing else while the animator
  * is; `model` points to an `sf_model`; `out` to a writable pointer.
  */
-int32_t sf_animator_init(void *memory, size_t len, const struct sf_model *model, struct sf_animator **out);
+int32_t sf_animator_init(void *memory, size_t len, const struct sf_model *model, uint32_t front_end, struct sf_animator **out);
 
 /**
  * Pushes `count` 16-bit samples; calls `on_frame(user, frame)` for each frame they complete.

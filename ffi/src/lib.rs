@@ -30,7 +30,7 @@
 //! int start(const uint8_t *file, size_t len) {
 //!     sf_animator *a;
 //!     int32_t s = sf_model_open(file, len, &model);
-//!     if (s == SF_OK) s = sf_animator_init(memory, sizeof memory, &model, &a);
+//!     if (s == SF_OK) s = sf_animator_init(memory, sizeof memory, &model, SF_FRONT_END_F32, &a);
 //!     if (s != SF_OK) { puts(sf_status_message(s)); return s; }
 //!     /* then, as audio arrives: */
 //!     /* sf_animator_push_i16(a, samples, n, on_frame, NULL); */
@@ -64,6 +64,12 @@
 )]
 // The C names of the types (`sf_model`, …) are set in cbindgen.toml; the Rust ones follow Rust.
 
+#[cfg(not(any(feature = "f32-front-end", feature = "fixed-front-end")))]
+compile_error!(
+    "speechface-ffi animates with an MFSC front-end: enable the cargo feature f32-front-end \
+     (cores with an FPU), fixed-front-end (cores without one) or both"
+);
+
 // Hosts: std's panic handler (nothing here panics, but a cdylib or staticlib must name one).
 #[cfg(not(target_os = "none"))]
 extern crate std;
@@ -75,6 +81,7 @@ use speechface::Error;
 use speechface::animator::{AnimFrame, Animator, Viewport};
 use speechface::blendshapes::BlendshapeConfig;
 use speechface::landmarks::LANDMARK_COUNT;
+use speechface::mfsc::FrontEnd;
 use speechface::model::{Model, Precision};
 use speechface::phones::Phone;
 use speechface::rig::{Channel, Rig, RigConfig, RigOutput, Servo};
@@ -114,8 +121,11 @@ pub enum SfStatus {
     SF_ERR_FFT_NOT_BUILT = -5,
     /// The library was built without Ed25519 signatures.
     SF_ERR_SIGNATURES_NOT_BUILT = -6,
-    /// An argument is out of range (a non-finite or non-positive scale, a name buffer too small).
+    /// An argument is out of range (a non-finite or non-positive scale, a name buffer too small,
+    /// a front-end that is not an `sf_front_end`).
     SF_ERR_INVALID_ARGUMENT = -7,
+    /// The library was built without the front-end asked for.
+    SF_ERR_FRONT_END_NOT_BUILT = -8,
     /// The file does not start with the magic bytes `SFMD`: not a speechface model.
     SF_ERR_MODEL_BAD_MAGIC = -10,
     /// The model's format version is newer than this library reads.
@@ -152,7 +162,7 @@ use SfStatus::*;
 
 impl SfStatus {
     /// Every status, for `sf_status_message`.
-    const ALL: [SfStatus; 23] = [
+    const ALL: [SfStatus; 24] = [
         SF_OK,
         SF_ERR_NULL_POINTER,
         SF_ERR_NOT_INITIALISED,
@@ -161,6 +171,7 @@ impl SfStatus {
         SF_ERR_FFT_NOT_BUILT,
         SF_ERR_SIGNATURES_NOT_BUILT,
         SF_ERR_INVALID_ARGUMENT,
+        SF_ERR_FRONT_END_NOT_BUILT,
         SF_ERR_MODEL_BAD_MAGIC,
         SF_ERR_MODEL_VERSION,
         SF_ERR_MODEL_TRUNCATED,
@@ -244,7 +255,10 @@ pub extern "C" fn sf_status_message(status: i32) -> *const c_char {
             c"this build of libspeechface cannot check signatures: rebuild it with the cargo feature signatures"
         }
         SF_ERR_INVALID_ARGUMENT => {
-            c"an argument is out of range: a viewport scale must be finite and positive and its offsets finite; a name buffer must hold the name and its NUL"
+            c"an argument is out of range: a viewport scale must be finite and positive and its offsets finite; a name buffer must hold the name and its NUL; a front-end is SF_FRONT_END_F32 or SF_FRONT_END_FIXED"
+        }
+        SF_ERR_FRONT_END_NOT_BUILT => {
+            c"this build of libspeechface lacks that front-end: rebuild it with the cargo feature f32-front-end or fixed-front-end"
         }
         SF_ERR_MODEL_BAD_MAGIC => {
             c"not a speechface model: the file does not start with SFMD; pass a .sfm file written by `speechface convert`"
@@ -610,6 +624,18 @@ macro_rules! with_fft {
     };
 }
 
+/// Which MFSC front-end an animator runs (`sf_animator_requirements`, `sf_animator_init`).
+#[repr(u32)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[allow(non_camel_case_types)] // the C names, as C code spells them
+pub enum SfFrontEnd {
+    /// The `f32` front-end: for cores with an FPU (Cortex-M4F, M7, M33, hosts).
+    SF_FRONT_END_F32 = 0,
+    /// The integer front-end (`speechface::mfsc::MfscFixed`): for cores without one (Cortex-M0+,
+    /// M3, RISC-V RV32IMC); within a few thousandths of a ln unit of the `f32` one.
+    SF_FRONT_END_FIXED = 1,
+}
+
 /// What an animator for a model needs.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -636,6 +662,7 @@ struct Header {
     tag: u64,
     fft_len: u32,
     state_offset: u32,
+    front_end: u32,
 }
 
 /// Where the parts of an animator's memory go, for FFT length `N`.
@@ -647,17 +674,41 @@ struct Layout {
     align: usize,
 }
 
-type State<const N: usize> = Option<Animator<'static, 'static, N>>;
+type State<const N: usize, F> = Option<Animator<'static, 'static, N, F>>;
+
+/// Evaluates `$body` with `$n` the FFT length and `$f` the front-end type of `($len, $front)`,
+/// among those built in, or `$none` (FFT) or `$no_front` (front-end).
+macro_rules! with_animator_type {
+    ($len:expr, $front:expr, $n:ident, $f:ident => $body:expr, $none:expr, $no_front:expr) => {
+        match $front {
+            #[cfg(feature = "f32-front-end")]
+            0 => with_fft!($len, $n => {
+                type $f = speechface::mfsc::Mfsc<$n>;
+                $body
+            }, $none),
+            #[cfg(feature = "fixed-front-end")]
+            1 => with_fft!($len, $n => {
+                type $f = speechface::mfsc::MfscFixed<$n>;
+                $body
+            }, $none),
+            #[allow(unreachable_patterns)] // both built in
+            0 | 1 => $no_front,
+            _ => SF_ERR_INVALID_ARGUMENT.into(),
+        }
+    };
+}
 
 const fn align_up(n: usize, align: usize) -> usize {
     n.div_ceil(align) * align
 }
 
-fn layout<const N: usize>(model: &Model<'_>) -> (Layout, speechface::animator::Requirements) {
-    let req = Animator::<N>::requirements(model);
-    let align = align_of::<State<N>>().max(align_of::<Header>());
-    let state_offset = align_up(size_of::<Header>(), align_of::<State<N>>());
-    let workspace_offset = align_up(state_offset + size_of::<State<N>>(), align_of::<u32>());
+fn layout<const N: usize, F: FrontEnd>(
+    model: &Model<'_>,
+) -> (Layout, speechface::animator::Requirements) {
+    let req = Animator::<N, F>::requirements(model);
+    let align = align_of::<State<N, F>>().max(align_of::<Header>());
+    let state_offset = align_up(size_of::<Header>(), align_of::<State<N, F>>());
+    let workspace_offset = align_up(state_offset + size_of::<State<N, F>>(), align_of::<u32>());
     let layout = Layout {
         state_offset,
         workspace_offset,
@@ -668,14 +719,16 @@ fn layout<const N: usize>(model: &Model<'_>) -> (Layout, speechface::animator::R
     (layout, req)
 }
 
-/// What an animator for `model` needs, into `*out`: the memory to give `sf_animator_init` and
-/// the lookahead. `SF_ERR_FFT_NOT_BUILT` if the library lacks the model's front-end.
+/// What an animator for `model` with front-end `front_end` (an `sf_front_end`) needs, into
+/// `*out`: the memory to give `sf_animator_init` and the lookahead. `SF_ERR_FFT_NOT_BUILT` or
+/// `SF_ERR_FRONT_END_NOT_BUILT` if the library lacks the model's FFT length or that front-end.
 ///
 /// # Safety
 /// `model` points to an `sf_model`; `out` to a writable `sf_requirements`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sf_animator_requirements(
     model: *const SfModel,
+    front_end: u32,
     out: *mut SfRequirements,
 ) -> i32 {
     // SAFETY: the caller's contract.
@@ -687,9 +740,13 @@ pub unsafe extern "C" fn sf_animator_requirements(
     let Some(out) = (unsafe { out.as_mut() }) else {
         return SF_ERR_NULL_POINTER.into();
     };
-    let got = with_fft!(m.geometry().fft_len, N => Some(layout::<N>(m)), None);
+    let mut got: Option<(Layout, speechface::animator::Requirements)> = None;
+    let s: i32 = with_animator_type!(m.geometry().fft_len, front_end, N, F => {
+        got = Some(layout::<N, F>(m));
+        SF_OK.into()
+    }, SF_ERR_FFT_NOT_BUILT.into(), SF_ERR_FRONT_END_NOT_BUILT.into());
     let Some((l, req)) = got else {
-        return SF_ERR_FFT_NOT_BUILT.into();
+        return s;
     };
     *out = SfRequirements {
         memory_bytes: l.bytes,
@@ -703,10 +760,11 @@ pub unsafe extern "C" fn sf_animator_requirements(
     SF_OK.into()
 }
 
-/// Builds an animator for `model` in `memory` (`len` bytes, at least
-/// `sf_requirements.memory_bytes`, aligned to `memory_align`) and sets `*out` to it. The
-/// animator borrows `model`, which must stay where it is, opened, as long as the animator is
-/// used. Building again in the same memory starts afresh.
+/// Builds an animator for `model` with front-end `front_end` (an `sf_front_end`) in `memory`
+/// (`len` bytes, at least `sf_requirements.memory_bytes` for that front-end, aligned to
+/// `memory_align`) and sets `*out` to it. The animator borrows `model`, which must stay where it
+/// is, opened, as long as the animator is used. Building again in the same memory starts
+/// afresh.
 ///
 /// # Safety
 /// `memory` is valid for writes of `len` bytes and used for nothing else while the animator
@@ -716,6 +774,7 @@ pub unsafe extern "C" fn sf_animator_init(
     memory: *mut c_void,
     len: usize,
     model: *const SfModel,
+    front_end: u32,
     out: *mut *mut SfAnimator,
 ) -> i32 {
     // SAFETY: the caller's contract.
@@ -727,8 +786,10 @@ pub unsafe extern "C" fn sf_animator_init(
         return SF_ERR_NULL_POINTER.into();
     }
     let fft = m.geometry().fft_len;
-    // SAFETY: the caller's contract, passed on.
-    let s = with_fft!(fft, N => unsafe { init::<N>(memory.cast(), len, m) }, SF_ERR_FFT_NOT_BUILT.into());
+    let s: i32 = with_animator_type!(fft, front_end, N, F => {
+        // SAFETY: the caller's contract, passed on.
+        unsafe { init::<N, F>(memory.cast(), len, m, front_end) }
+    }, SF_ERR_FFT_NOT_BUILT.into(), SF_ERR_FRONT_END_NOT_BUILT.into());
     if s == SF_OK as i32 {
         // SAFETY: `out` is a writable pointer.
         unsafe { out.write(memory.cast()) };
@@ -738,8 +799,13 @@ pub unsafe extern "C" fn sf_animator_init(
 
 /// # Safety
 /// As [`sf_animator_init`] (`memory` non-null).
-unsafe fn init<const N: usize>(memory: *mut u8, len: usize, model: &'static Model<'static>) -> i32 {
-    let (l, _) = layout::<N>(model);
+unsafe fn init<const N: usize, F: FrontEnd>(
+    memory: *mut u8,
+    len: usize,
+    model: &'static Model<'static>,
+    front_end: u32,
+) -> i32 {
+    let (l, _) = layout::<N, F>(model);
     if len < l.bytes {
         return SF_ERR_MEMORY_TOO_SMALL.into();
     }
@@ -753,20 +819,21 @@ unsafe fn init<const N: usize>(memory: *mut u8, len: usize, model: &'static Mode
     unsafe {
         let header = memory.cast::<Header>();
         (*header).tag = 0;
-        let state = memory.add(l.state_offset).cast::<State<N>>();
+        let state = memory.add(l.state_offset).cast::<State<N, F>>();
         state.write(None);
         let workspace = core::slice::from_raw_parts_mut(
             memory.add(l.workspace_offset).cast::<u32>(),
             l.workspace_words,
         );
         workspace.fill(0);
-        if let Err(e) = Animator::<N>::new_in(&mut *state, model, workspace) {
+        if let Err(e) = Animator::<N, F>::new_in(&mut *state, model, workspace) {
             return status(e).into();
         }
         header.write(Header {
             tag: ANIMATOR_TAG,
             fft_len: N as u32,
             state_offset: l.state_offset as u32,
+            front_end,
         });
     }
     SF_OK.into()
@@ -811,14 +878,15 @@ unsafe fn with_animator(a: *mut SfAnimator, f: impl FnOnce(&mut dyn Anim) -> i32
     if header.tag != ANIMATOR_TAG {
         return SF_ERR_NOT_INITIALISED.into();
     }
-    with_fft!(header.fft_len as usize, N => {
-        // SAFETY: the tag says `init::<N>` built a `State<N>` at `state_offset`.
-        let state = unsafe { &mut *memory.add(header.state_offset as usize).cast::<State<N>>() };
+    with_animator_type!(header.fft_len as usize, header.front_end, N, F => {
+        // SAFETY: the tag says `init::<N, F>` built a `State<N, F>` at `state_offset`.
+        let state =
+            unsafe { &mut *memory.add(header.state_offset as usize).cast::<State<N, F>>() };
         match state {
             Some(animator) => f(animator),
             None => SF_ERR_NOT_INITIALISED.into(),
         }
-    }, SF_ERR_NOT_INITIALISED.into())
+    }, SF_ERR_NOT_INITIALISED.into(), SF_ERR_NOT_INITIALISED.into())
 }
 
 /// The animator's calls, whatever its FFT length.
@@ -831,7 +899,7 @@ trait Anim {
     fn set_viewport(&mut self, viewport: Viewport);
 }
 
-impl<const N: usize> Anim for Animator<'_, '_, N> {
+impl<const N: usize, F: FrontEnd> Anim for Animator<'_, '_, N, F> {
     fn push_i16(&mut self, samples: &[i16], on_frame: &mut dyn FnMut(&AnimFrame<'_>)) -> usize {
         Animator::push_i16(self, samples, on_frame)
     }

@@ -9,6 +9,7 @@ use std::ptr::{null, null_mut};
 
 use speechface::animator::{Animator, Viewport};
 use speechface::blendshapes::BlendshapeConfig;
+use speechface::mfsc::{FrontEnd, Mfsc, MfscFixed};
 use speechface::model::Model;
 use speechface::phones::Phone;
 use speechface::rig::{Rig, RigConfig, Servo};
@@ -70,9 +71,16 @@ fn message(status: i32) -> String {
         .to_owned()
 }
 
+const F32: u32 = SfFrontEnd::SF_FRONT_END_F32 as u32;
+const FIXED: u32 = SfFrontEnd::SF_FRONT_END_FIXED as u32;
+
 fn requirements(m: &SfModel) -> SfRequirements {
+    requirements_for(m, F32)
+}
+
+fn requirements_for(m: &SfModel, front_end: u32) -> SfRequirements {
     let mut r: SfRequirements = zeroed();
-    assert_eq!(unsafe { sf_animator_requirements(m, &mut r) }, 0);
+    assert_eq!(unsafe { sf_animator_requirements(m, front_end, &mut r) }, 0);
     r
 }
 
@@ -83,8 +91,13 @@ fn memory(r: &SfRequirements) -> Vec<u64> {
 }
 
 fn init(mem: &mut [u64], m: &SfModel) -> *mut SfAnimator {
+    init_for(mem, m, F32)
+}
+
+fn init_for(mem: &mut [u64], m: &SfModel, front_end: u32) -> *mut SfAnimator {
     let mut a = null_mut();
-    let s = unsafe { sf_animator_init(mem.as_mut_ptr().cast(), mem.len() * 8, m, &mut a) };
+    let s =
+        unsafe { sf_animator_init(mem.as_mut_ptr().cast(), mem.len() * 8, m, front_end, &mut a) };
     assert_eq!(s, 0, "{}", message(s));
     assert!(!a.is_null());
     a
@@ -135,7 +148,7 @@ fn bits(v: &[f32]) -> Vec<u32> {
 
 /// The C API and the runtime on one model, the clip in `chunk`-sample pushes, phones pushed
 /// ahead of the audio when the model reads them.
-fn same_frames(name: &str, chunk: usize) {
+fn same_frames<F: FrontEnd>(name: &str, chunk: usize, front_end: u32) {
     let bytes = model_file(name);
     let m = open(&bytes);
     let mut info: SfModelInfo = zeroed();
@@ -148,13 +161,13 @@ fn same_frames(name: &str, chunk: usize) {
     assert_eq!(info.reads_phones, model.arch().uses_phones());
     assert_eq!(info.components as usize, model.dims().components);
 
-    let r = requirements(&m);
-    let rust = Animator::<512>::requirements(&model);
+    let r = requirements_for(&m, front_end);
+    let rust = Animator::<512, F>::requirements(&model);
     assert_eq!(r.workspace_bytes, rust.workspace_bytes());
     assert_eq!(r.lookahead_samples, rust.lookahead_samples);
     assert!(r.memory_bytes >= r.workspace_bytes + rust.state_bytes);
     let mut mem = memory(&r);
-    let a = init(&mut mem, &m);
+    let a = init_for(&mut mem, &m, front_end);
 
     let mut c = Collected {
         lip: Some(Box::new(zeroed())),
@@ -172,7 +185,7 @@ fn same_frames(name: &str, chunk: usize) {
 
     // The runtime from Rust, the same way.
     let mut ws = vec![0u32; rust.workspace_words];
-    let mut anim = Animator::<512>::new(&model, &mut ws).unwrap();
+    let mut anim = Animator::<512, F>::new(&model, &mut ws).unwrap();
     let mut want = Vec::new();
     let mut lip = LipVisemes::new(BlendshapeConfig::DEFAULT, f64::from(info.fps));
     let mut rig = Rig::new(RigConfig::default());
@@ -242,13 +255,36 @@ fn same_frames(name: &str, chunk: usize) {
 
 #[test]
 fn an_audio_model_gives_the_runtime_s_frames_bit_for_bit() {
-    same_frames("tiny-audio.sfm", 160);
-    same_frames("tiny-audio-live.sfm", 37);
+    same_frames::<Mfsc<512>>("tiny-audio.sfm", 160, F32);
+    same_frames::<Mfsc<512>>("tiny-audio-live.sfm", 37, F32);
+}
+
+#[test]
+fn the_integer_front_end_gives_the_runtime_s_frames_bit_for_bit() {
+    same_frames::<MfscFixed<512>>("tiny-audio-live.sfm", 160, FIXED);
+    same_frames::<MfscFixed<512>>("tiny-multimodal.sfm", 37, FIXED);
+    // Its requirements are its own; a front-end that is none is refused.
+    let bytes = model_file("tiny-audio.sfm");
+    let m = open(&bytes);
+    let model = Model::from_bytes(&bytes).unwrap();
+    let fixed = requirements_for(&m, FIXED);
+    let rust = Animator::<512, MfscFixed<512>>::requirements(&model);
+    assert!(fixed.memory_bytes >= rust.workspace_bytes() + rust.state_bytes);
+    assert_ne!(fixed.memory_bytes, requirements(&m).memory_bytes);
+    let mut r: SfRequirements = zeroed();
+    assert_eq!(
+        unsafe { sf_animator_requirements(&*m, 2, &mut r) },
+        SfStatus::SF_ERR_INVALID_ARGUMENT as i32
+    );
+    let mut mem = memory(&fixed);
+    let mut a = null_mut();
+    let s = unsafe { sf_animator_init(mem.as_mut_ptr().cast(), mem.len() * 8, &*m, 7, &mut a) };
+    assert_eq!(s, SfStatus::SF_ERR_INVALID_ARGUMENT as i32);
 }
 
 #[test]
 fn a_multimodal_model_with_phone_events_gives_the_runtime_s_frames() {
-    same_frames("tiny-multimodal.sfm", 160);
+    same_frames::<Mfsc<512>>("tiny-multimodal.sfm", 160, F32);
 }
 
 #[test]
@@ -361,11 +397,11 @@ fn every_model_error_has_its_status() {
     );
     let mut r: SfRequirements = zeroed();
     assert_eq!(
-        unsafe { sf_animator_requirements(&m, &mut r) },
+        unsafe { sf_animator_requirements(&m, F32, &mut r) },
         SfStatus::SF_ERR_NOT_INITIALISED as i32
     );
     assert_eq!(
-        unsafe { sf_animator_requirements(null(), &mut r) },
+        unsafe { sf_animator_requirements(null(), F32, &mut r) },
         SfStatus::SF_ERR_NULL_POINTER as i32
     );
 }
@@ -409,11 +445,11 @@ fn animator_memory_that_is_short_misaligned_or_foreign_is_refused() {
     let mut mem = memory(&r);
     let mut a = null_mut();
     let base = mem.as_mut_ptr().cast::<u8>();
-    let s = unsafe { sf_animator_init(base.cast(), r.memory_bytes - 1, &*m, &mut a) };
+    let s = unsafe { sf_animator_init(base.cast(), r.memory_bytes - 1, &*m, F32, &mut a) };
     assert_eq!(s, SfStatus::SF_ERR_MEMORY_TOO_SMALL as i32);
-    let s = unsafe { sf_animator_init(base.add(4).cast(), r.memory_bytes, &*m, &mut a) };
+    let s = unsafe { sf_animator_init(base.add(4).cast(), r.memory_bytes, &*m, F32, &mut a) };
     assert_eq!(s, SfStatus::SF_ERR_MEMORY_MISALIGNED as i32);
-    let s = unsafe { sf_animator_init(null_mut(), r.memory_bytes, &*m, &mut a) };
+    let s = unsafe { sf_animator_init(null_mut(), r.memory_bytes, &*m, F32, &mut a) };
     assert_eq!(s, SfStatus::SF_ERR_NULL_POINTER as i32);
     assert!(a.is_null(), "no animator is handed out after a refusal");
     // Memory an animator was never built in, and a null animator.
@@ -582,11 +618,12 @@ fn every_status_has_its_own_message_and_unknown_codes_say_so() {
     let header = std::fs::read_to_string(root().join("ffi/include/speechface.h")).unwrap();
     let codes: Vec<i32> = header
         .lines()
-        .filter_map(|l| l.trim().strip_prefix("SF_"))
+        .map(str::trim)
+        .filter(|l| l.starts_with("SF_OK ") || l.starts_with("SF_ERR_"))
         .filter_map(|l| l.split_once(" = "))
         .map(|(_, v)| v.trim_end_matches(',').parse().unwrap())
         .collect();
-    assert_eq!(codes.len(), 23);
+    assert_eq!(codes.len(), 24);
     for c in codes {
         let m = message(c);
         assert_ne!(m, unknown, "status {c}");

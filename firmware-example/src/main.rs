@@ -23,7 +23,7 @@ mod stack;
 use cortex_m_rt::entry;
 use defmt_semihosting as _;
 use speechface::animator::{AnimFrame, Animator};
-use speechface::mfsc::{Mfsc, MfscConfig};
+use speechface::mfsc::{FrontEnd, Mfsc, MfscConfig, MfscFixed};
 use speechface::model::{Model, Precision};
 use speechface::network;
 use speechface::phones::Phone;
@@ -46,6 +46,20 @@ static CLIP: &[u8] = include_bytes!("../../host-tools/assets/arctic_a0009.wav");
 
 /// FFT length of the model's front-end (512 at 16 kHz).
 const FFT: usize = 512;
+/// The animators' front-end: the integer one with the `fixed` feature (cores without an FPU),
+/// else the `f32` one.
+#[cfg(feature = "fixed")]
+type Front = MfscFixed<FFT>;
+#[cfg(not(feature = "fixed"))]
+type Front = Mfsc<FFT>;
+/// Its name in the log.
+const FRONT_NAME: &str = if cfg!(feature = "fixed") {
+    "fixed"
+} else {
+    "f32"
+};
+/// The animator the firmware runs.
+type Anim<'m, 'w> = Animator<'m, 'w, FFT, Front>;
 /// Samples per push: 10 ms at 16 kHz.
 const CHUNK: usize = 160;
 /// Counts per PWM period of the servo channels.
@@ -166,7 +180,8 @@ fn run() -> Result<(), Failure> {
     defmt::println!("kernels: fast = reference on {=u32} cases", cases);
     mfsc_check(wav)?;
     mfsc_count(wav, &counter)?;
-    let req = Animator::<FFT>::requirements(&model);
+    defmt::println!("animator front-end: {=str}", FRONT_NAME);
+    let req = Anim::requirements(&model);
     let workspace = cortex_m::singleton!(: [u32; WORKSPACE_WORDS] = [0; WORKSPACE_WORDS]).ok_or(
         Failure::Workspace {
             needed: req.workspace_words,
@@ -470,24 +485,40 @@ fn read_cost(wav: Wav<'_>, counter: &Counter) -> u64 {
 /// Instructions per audio frame of the front-end, over the whole clip.
 #[inline(never)]
 fn mfsc_count(wav: Wav<'_>, counter: &Counter) -> Result<(), Failure> {
-    let mut slot = None;
-    let mfsc = Mfsc::<FFT>::new_in(&mut slot, &MfscConfig::grid(16_000))?;
-    let mut frames = 0u64;
-    let t = counter.now();
-    stream_mfsc(mfsc, wav, &mut |f| {
-        core::hint::black_box(f.bands);
-        frames += 1;
-    })?;
-    let total = counter.since(t).saturating_sub(read_cost(wav, counter));
+    let (total, frames) = with_front_end::<Mfsc<FFT>, _>(|m| mfsc_instructions(m, wav, counter))?;
     defmt::println!(
         "measure: mfsc {=u64} instructions per audio frame ({=u64} frames)",
+        total / frames.max(1),
+        frames
+    );
+    let (total, frames) =
+        with_front_end::<MfscFixed<FFT>, _>(|m| mfsc_instructions(m, wav, counter))?;
+    defmt::println!(
+        "measure: mfsc fixed {=u64} instructions per audio frame ({=u64} frames)",
         total / frames.max(1),
         frames
     );
     Ok(())
 }
 
-/// Instructions of one forward pass of the int8 network (data-independent), over repeated calls.
+/// Instructions of `mfsc` over the clip (less reading it) and its frames.
+fn mfsc_instructions(
+    mfsc: &mut impl FrontEnd,
+    wav: Wav<'_>,
+    counter: &Counter,
+) -> Result<(u64, u64), Failure> {
+    let mut frames = 0u64;
+    let t = counter.now();
+    stream_mfsc(mfsc, wav, &mut |f| {
+        core::hint::black_box(f.bands);
+        frames += 1;
+    })?;
+    Ok((
+        counter.since(t).saturating_sub(read_cost(wav, counter)),
+        frames,
+    ))
+}
+
 #[inline(never)]
 fn network_count(model: &Model<'_>, scratch: &mut [u32], counter: &Counter) -> Result<(), Failure> {
     const CALLS: u64 = 8;
@@ -520,24 +551,45 @@ fn network_count(model: &Model<'_>, scratch: &mut [u32], counter: &Counter) -> R
 
 /// The front-end alone over the clip: its frames hashed, to compare with the host's golden bits
 /// (`tests/data/mfsc_bits_a0009_grid.txt`).
+/// The clip's MFSC hash through each front-end, one after the other: each extractor (about 9 KB)
+/// in a frame of its own.
 #[inline(never)]
 fn mfsc_check(wav: Wav<'_>) -> Result<(), Failure> {
-    let mut slot = None;
-    let mfsc = Mfsc::<FFT>::new_in(&mut slot, &MfscConfig::grid(16_000))?;
-    let (mut hash, mut frames) = (FNV_OFFSET, 0u32);
-    stream_mfsc(mfsc, wav, &mut |f| {
-        frames += 1;
-        fnv(&mut hash, f.bands.iter().copied());
-    })?;
+    let (hash, frames) = with_front_end::<Mfsc<FFT>, _>(|m| mfsc_hash(m, wav))?;
     defmt::println!(
         "mfsc grid 16 kHz: {=u32} frames, fnv1a64 {=u64}",
+        frames,
+        hash
+    );
+    let (hash, frames) = with_front_end::<MfscFixed<FFT>, _>(|m| mfsc_hash(m, wav))?;
+    defmt::println!(
+        "mfsc fixed grid 16 kHz: {=u32} frames, fnv1a64 {=u64}",
         frames,
         hash
     );
     Ok(())
 }
 
-/// Every chunk of the clip in order, as a microphone driver would deliver them, to `f`.
+/// `f` on a front-end of type `F` for the GRID setting, built in this (out-of-line) frame.
+#[inline(never)]
+fn with_front_end<F: FrontEnd, T>(
+    f: impl FnOnce(&mut F) -> Result<T, Failure>,
+) -> Result<T, Failure> {
+    let mut slot = None;
+    let m = F::new_in(&mut slot, &MfscConfig::grid(16_000))?;
+    f(m)
+}
+
+/// The frames of the clip and their hash, through `mfsc`.
+fn mfsc_hash(mfsc: &mut impl FrontEnd, wav: Wav<'_>) -> Result<(u64, u32), Failure> {
+    let (mut hash, mut frames) = (FNV_OFFSET, 0u32);
+    stream_mfsc(mfsc, wav, &mut |f| {
+        frames += 1;
+        fnv(&mut hash, f.bands.iter().copied());
+    })?;
+    Ok((hash, frames))
+}
+
 fn for_each_chunk(
     wav: Wav<'_>,
     mut f: impl FnMut(&[i16]) -> Result<(), Failure>,
@@ -555,7 +607,7 @@ fn for_each_chunk(
 
 /// The clip through the front-end alone, then the end of the signal.
 fn stream_mfsc(
-    mfsc: &mut Mfsc<FFT>,
+    mfsc: &mut impl FrontEnd,
     wav: Wav<'_>,
     on_frame: &mut impl FnMut(speechface::mfsc::Frame<'_>),
 ) -> Result<(), Failure> {
@@ -578,7 +630,7 @@ fn animate(
     workspace: &mut [u32],
     counter: &Counter,
 ) -> Result<(), Failure> {
-    let req = Animator::<FFT>::requirements(model);
+    let req = Anim::requirements(model);
     defmt::println!(
         "animator: workspace {=usize} B, lookahead {=u32} frames ({=u32} samples)",
         req.workspace_bytes(),
@@ -598,7 +650,7 @@ fn animate(
         });
     }
     let mut slot = None;
-    let anim = Animator::<FFT>::new_in(&mut slot, model, workspace)?;
+    let anim = Anim::new_in(&mut slot, model, workspace)?;
     let mut rig = Rig::new(RigConfig::default());
     let mut servos = Actuators {
         jaw: RecordingPwm::new(PWM_MAX),
@@ -653,7 +705,7 @@ fn animate(
 /// reaches its start (when the model reads phones), then finishes the signal (which resets the
 /// animator).
 fn stream(
-    anim: &mut Animator<'_, '_, FFT>,
+    anim: &mut Anim<'_, '_>,
     wav: Wav<'_>,
     on_frame: &mut impl FnMut(&AnimFrame<'_>),
 ) -> Result<(), Failure> {

@@ -42,6 +42,8 @@ pub struct Options {
     pub phones: Option<PathBuf>,
     /// Run the runtime's float path (int8 models are dequantised).
     pub f32: bool,
+    /// The MFSC front-end: `f32`, or the integer one of cores without an FPU.
+    pub front_end: runtime::FrontEnd,
     /// Write `visemes.csv` from this source.
     pub visemes: Option<Source>,
     /// Size of the landmarks' frame, px (the model's is 150 × 150).
@@ -68,6 +70,7 @@ impl Default for Options {
         Options {
             phones: None,
             f32: false,
+            front_end: runtime::FrontEnd::F32,
             visemes: None,
             frame: (150.0, 150.0),
             chunk: None,
@@ -337,7 +340,8 @@ fn compute_with(
 
     let bar = crate::progress::bar(samples, "animate", opts.progress);
     let started = Instant::now();
-    let seen = runtime::animate_from(
+    let seen = runtime::animate_with(
+        opts.front_end,
         &model,
         &mut runtime::Streamed::new(reader),
         &events,

@@ -180,6 +180,10 @@ enum Command {
         /// The runtime's float path (an int8 model's weights dequantised) instead of int8.
         #[arg(long)]
         f32: bool,
+        /// The MFSC front-end: f32 (cores with an FPU, hosts) or fixed (the integer one of cores
+        /// without an FPU: what a Cortex-M0+ or M3 computes).
+        #[arg(long, value_enum, default_value = "f32")]
+        front_end: speechface_host::runtime::FrontEnd,
         /// Also write visemes.csv (15 OVR visemes per frame) from the phones or the landmarks.
         #[arg(long, value_enum)]
         visemes: Option<speechface_host::visemes::Source>,
@@ -716,6 +720,7 @@ wrote {}",
             phones,
             out,
             f32,
+            front_end,
             visemes,
             frame,
             chunk,
@@ -727,6 +732,7 @@ wrote {}",
             let opts = speechface_host::animate::Options {
                 phones,
                 f32,
+                front_end,
                 visemes,
                 frame,
                 chunk,

@@ -223,9 +223,44 @@ pub fn animate(
     Ok(frames)
 }
 
+/// Which MFSC front-end the animator runs: the `f32` one (as every shipped model was trained
+/// with) or the integer one for cores without an FPU ([`speechface::mfsc::MfscFixed`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum FrontEnd {
+    /// [`speechface::mfsc::Mfsc`].
+    #[default]
+    F32,
+    /// [`speechface::mfsc::MfscFixed`]: what a core without an FPU computes.
+    Fixed,
+}
+
 /// [`animate`] from any [`Source`], each frame handed to `on_frame` as it comes: memory does not
 /// grow with the recording.
 pub fn animate_from(
+    model: &Model<'_>,
+    source: &mut impl Source,
+    events: &[(Phone, f64)],
+    viewport: Viewport,
+    chunk: usize,
+    progress: impl FnMut(u64),
+    on_frame: impl FnMut(AnimatedFrame),
+) -> Result<AudioSeen, Error> {
+    animate_with(
+        FrontEnd::F32,
+        model,
+        source,
+        events,
+        viewport,
+        chunk,
+        progress,
+        on_frame,
+    )
+}
+
+/// [`animate_from`] with the front-end `front_end`.
+#[allow(clippy::too_many_arguments)]
+pub fn animate_with(
+    front_end: FrontEnd,
     model: &Model<'_>,
     source: &mut impl Source,
     events: &[(Phone, f64)],
@@ -253,37 +288,29 @@ pub fn animate_from(
             model: cfg.sample_rate,
         });
     }
-    with_fft!(model, N => {
-        let req = Animator::<N>::requirements(model);
-        let mut ws = vec![0u32; req.workspace_words];
-        let mut anim = Animator::<N>::new(model, &mut ws).map_err(rt)?;
+    let shapes = speechface::blendshapes::BlendshapeConfig::default();
+    let mut lips = speechface::visemes::LipVisemes::new(shapes, f64::from(cfg.fps));
+    let mut keep = |f: &speechface::animator::AnimFrame<'_>| {
+        on_frame(AnimatedFrame {
+            index: f.index,
+            time: f.time,
+            phone: f.phone,
+            pca: f.pca.to_vec(),
+            landmarks: *f.landmarks,
+            blendshapes: f.blendshapes(&shapes),
+            visemes: f.visemes(&mut lips),
+        })
+    };
+    let req = requirements(model).map_err(rt)?;
+    let mut ws = vec![0u32; req.workspace_words];
+    let mut drive = |anim: &mut dyn Drive| -> Result<AudioSeen, Error> {
         anim.set_viewport(viewport);
-        let shapes = speechface::blendshapes::BlendshapeConfig::default();
-        let mut lips = speechface::visemes::LipVisemes::new(shapes, f64::from(cfg.fps));
-        let mut keep = |f: &speechface::animator::AnimFrame<'_>| {
-            on_frame(AnimatedFrame {
-                index: f.index,
-                time: f.time,
-                phone: f.phone,
-                pca: f.pca.to_vec(),
-                landmarks: *f.landmarks,
-                blendshapes: f.blendshapes(&shapes),
-                visemes: f.visemes(&mut lips),
-            })
-        };
-        let rate = f64::from(rate);
-        let mut next_event = 0;
+        let mut feed = speechface::animator::PhoneFeed::new(events, rate);
         let chunk = chunk.max(1) as u64;
         let mut seen = AudioSeen::default();
         while seen.samples < len {
             let n = chunk.min(len - seen.samples);
-            while let Some(&(p, s)) = events.get(next_event) {
-                if s * rate > (seen.samples + n) as f64 {
-                    break;
-                }
-                anim.push_phone(p, s).map_err(rt)?;
-                next_event += 1;
-            }
+            anim.feed(&mut feed, seen.samples + n).map_err(rt)?;
             let got = match source.next(n as usize)? {
                 Samples::I16(s) => {
                     anim.push_i16(s, &mut keep);
@@ -301,13 +328,52 @@ pub fn animate_from(
             seen.samples += got as u64;
             progress(got as u64);
         }
-        for &(p, s) in &events[next_event..] {
-            anim.push_phone(p, s).map_err(rt)?;
-        }
+        anim.feed(&mut feed, u64::MAX).map_err(rt)?;
         anim.finish(&mut keep);
-        seen
+        Ok(seen)
+    };
+    with_fft!(model, N => match front_end {
+        FrontEnd::F32 => drive(&mut Animator::<N>::new(model, &mut ws).map_err(rt)?),
+        FrontEnd::Fixed => drive(
+            &mut speechface::animator::FixedAnimator::<N>::new(model, &mut ws).map_err(rt)?,
+        ),
     })
-    .map_err(rt)
+    .map_err(rt)?
+}
+
+/// An animator of either front-end, as [`animate_with`] drives it.
+trait Drive {
+    fn set_viewport(&mut self, viewport: Viewport);
+    fn feed(
+        &mut self,
+        feed: &mut speechface::animator::PhoneFeed<'_>,
+        end: u64,
+    ) -> Result<(), speechface::Error>;
+    fn push_i16(&mut self, s: &[i16], f: &mut dyn FnMut(&speechface::animator::AnimFrame<'_>));
+    fn push_f32(&mut self, s: &[f32], f: &mut dyn FnMut(&speechface::animator::AnimFrame<'_>));
+    fn finish(&mut self, f: &mut dyn FnMut(&speechface::animator::AnimFrame<'_>));
+}
+
+impl<const N: usize, F: speechface::mfsc::FrontEnd> Drive for Animator<'_, '_, N, F> {
+    fn set_viewport(&mut self, viewport: Viewport) {
+        Animator::set_viewport(self, viewport)
+    }
+    fn feed(
+        &mut self,
+        feed: &mut speechface::animator::PhoneFeed<'_>,
+        end: u64,
+    ) -> Result<(), speechface::Error> {
+        feed.until(self, end)
+    }
+    fn push_i16(&mut self, s: &[i16], f: &mut dyn FnMut(&speechface::animator::AnimFrame<'_>)) {
+        Animator::push_i16(self, s, f);
+    }
+    fn push_f32(&mut self, s: &[f32], f: &mut dyn FnMut(&speechface::animator::AnimFrame<'_>)) {
+        Animator::push_f32(self, s, f);
+    }
+    fn finish(&mut self, f: &mut dyn FnMut(&speechface::animator::AnimFrame<'_>)) {
+        Animator::finish(self, f);
+    }
 }
 
 /// The network on prepared windows: the `[Kv, k]` PCA window of each sample, row-major.

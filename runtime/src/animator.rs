@@ -29,7 +29,7 @@
 
 use crate::Error;
 use crate::landmarks::LANDMARK_COUNT;
-use crate::mfsc::{Frame as MfscFrame, Mfsc};
+use crate::mfsc::{Frame as MfscFrame, FrontEnd, Mfsc, MfscFixed};
 use crate::model::{Model, Precision};
 use crate::network;
 use crate::phones::Phone;
@@ -171,8 +171,11 @@ pub fn record(
 
 /// Streaming animator for an FFT of `N` points (512 for 25 ms windows at 16 kHz; see
 /// [`Mfsc`]). See the [module docs](self).
-pub struct Animator<'m, 'w, const N: usize> {
-    mfsc: Mfsc<N>,
+///
+/// `F` is the front-end: [`Mfsc`] (`f32`, the default) or [`MfscFixed`] (integers, for cores
+/// without an FPU: [`FixedAnimator`]); the network and the output stages are the same.
+pub struct Animator<'m, 'w, const N: usize, F: FrontEnd = Mfsc<N>> {
+    mfsc: F,
     core: Core<'m, 'w>,
 }
 
@@ -404,7 +407,57 @@ impl Layout {
     }
 }
 
-impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
+/// Phone events in time order — `(phone, start in seconds)` — handed to an animator as the
+/// audio reaches them: before each push of samples, [`until`](Self::until) the end of that push
+/// pushes every event that starts by then; before [`Animator::finish`], [`rest`](Self::rest)
+/// pushes the others. The one schedule the host tools, the firmware and the tests use.
+#[derive(Debug, Clone)]
+pub struct PhoneFeed<'e> {
+    events: &'e [(Phone, f64)],
+    next: usize,
+    rate: f64,
+}
+
+impl<'e> PhoneFeed<'e> {
+    /// A feed of `events` for audio at `sample_rate` Hz.
+    pub fn new(events: &'e [(Phone, f64)], sample_rate: u32) -> Self {
+        PhoneFeed {
+            events,
+            next: 0,
+            rate: f64::from(sample_rate),
+        }
+    }
+
+    /// Pushes to `anim` the events that start at or before sample `end` (the end of the audio
+    /// about to be pushed) and were not pushed yet.
+    pub fn until<const N: usize, F: FrontEnd>(
+        &mut self,
+        anim: &mut Animator<'_, '_, N, F>,
+        end: u64,
+    ) -> Result<(), Error> {
+        while let Some(&(p, s)) = self.events.get(self.next) {
+            if s * self.rate > end as f64 {
+                break;
+            }
+            anim.push_phone(p, s)?;
+            self.next += 1;
+        }
+        Ok(())
+    }
+
+    /// Pushes every event not pushed yet (at the end of the audio).
+    pub fn rest<const N: usize, F: FrontEnd>(
+        &mut self,
+        anim: &mut Animator<'_, '_, N, F>,
+    ) -> Result<(), Error> {
+        self.until(anim, u64::MAX)
+    }
+}
+
+/// An [`Animator`] with the integer front-end [`MfscFixed`].
+pub type FixedAnimator<'m, 'w, const N: usize> = Animator<'m, 'w, N, MfscFixed<N>>;
+
+impl<'m, 'w, const N: usize, F: FrontEnd> Animator<'m, 'w, N, F> {
     /// What an animator for `model` needs (workspace, own size, lookahead).
     pub fn requirements(model: &Model<'_>) -> Requirements {
         let layout = Layout::of(model);
@@ -434,10 +487,10 @@ impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
     /// [`requirements`](Self::requirements)`.workspace_words` words).
     pub fn new(model: &'m Model<'m>, workspace: &'w mut [u32]) -> Result<Self, Error> {
         let config = model.mfsc_config();
-        let geometry = Mfsc::<N>::checked(&config)?;
+        let geometry = F::checked(&config)?;
         let core = Core::build(model, workspace)?;
         let mut animator = Animator {
-            mfsc: Mfsc::blank(),
+            mfsc: F::blank(),
             core,
         };
         animator.mfsc.fill(&config, geometry);
@@ -453,10 +506,10 @@ impl<'m, 'w, const N: usize> Animator<'m, 'w, N> {
         workspace: &'w mut [u32],
     ) -> Result<&'s mut Self, Error> {
         let config = model.mfsc_config();
-        let geometry = Mfsc::<N>::checked(&config)?;
+        let geometry = F::checked(&config)?;
         let core = Core::build(model, workspace)?;
         let animator = slot.insert(Animator {
-            mfsc: Mfsc::blank(),
+            mfsc: F::blank(),
             core,
         });
         animator.mfsc.fill(&config, geometry);

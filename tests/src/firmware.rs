@@ -17,6 +17,8 @@ use speechface::model::{Model, Precision};
 use speechface::phones::Phone;
 use speechface::rig::{Rig, RigConfig, Servo};
 
+pub use speechface_host::runtime::FrontEnd;
+
 use crate::{fnv1a64, runtime_mfsc};
 
 /// Samples per push, as the firmware's audio source delivers them (10 ms at 16 kHz).
@@ -106,8 +108,9 @@ fn precision(model: &Model<'_>) -> &'static str {
 }
 
 /// The log the firmware prints (decoded defmt messages, one per line), less the `measure:`
-/// lines, which depend on the machine.
-pub fn expected_log() -> String {
+/// lines, which depend on the machine: with the `f32` front-end (`expected/qemu.txt`) or, for
+/// the builds with the firmware's `fixed` feature, the integer one (`expected/qemu-fixed.txt`).
+pub fn expected_log(front_end: FrontEnd) -> String {
     let bytes = model_bytes(MODELS[0]);
     let model = Model::from_bytes(&bytes).unwrap();
     let audio = clip();
@@ -139,7 +142,24 @@ pub fn expected_log() -> String {
         fnv1a64(mfsc.iter().flatten().copied())
     )
     .unwrap();
-    animation_log(&mut s, &model, &audio);
+    let fixed = fixed_mfsc(&audio);
+    writeln!(
+        s,
+        "mfsc fixed grid 16 kHz: {} frames, fnv1a64 {}",
+        fixed.len(),
+        fnv1a64(fixed.iter().flatten().copied())
+    )
+    .unwrap();
+    writeln!(
+        s,
+        "animator front-end: {}",
+        match front_end {
+            FrontEnd::F32 => "f32",
+            FrontEnd::Fixed => "fixed",
+        }
+    )
+    .unwrap();
+    animation_log(&mut s, &model, &audio, front_end);
     // The live model: audio only, as from a microphone.
     let bytes = model_bytes(MODELS[1]);
     let live = Model::from_bytes(&bytes).unwrap();
@@ -154,13 +174,30 @@ pub fn expected_log() -> String {
         bytes.len()
     )
     .unwrap();
-    animation_log(&mut s, &live, &audio);
+    animation_log(&mut s, &live, &audio, front_end);
     s
+}
+
+/// The integer front-end's frames of the clip (`speechface::mfsc::MfscFixed`, GRID setting).
+pub fn fixed_mfsc(audio: &speechface_host::wav::Audio) -> Vec<Vec<f32>> {
+    let speechface_host::wav::Pcm::I16(samples) = &audio.pcm else {
+        panic!("the firmware's clip is 16-bit");
+    };
+    let mut m = speechface::mfsc::MfscFixed::<512>::new(&MfscConfig::grid(16_000)).unwrap();
+    let mut out = Vec::new();
+    m.push_i16(samples, |f| out.push(f.bands.to_vec()));
+    m.finish(|f| out.push(f.bands.to_vec()));
+    out
 }
 
 /// The animator's lines for `model` on the clip: its requirements, each frame's hashes and servo
 /// duties, and the total (phone events pushed when the model reads phones).
-fn animation_log(s: &mut String, model: &Model<'_>, audio: &speechface_host::wav::Audio) {
+fn animation_log(
+    s: &mut String,
+    model: &Model<'_>,
+    audio: &speechface_host::wav::Audio,
+    front_end: FrontEnd,
+) {
     let req = speechface_host::runtime::requirements(model).unwrap();
     writeln!(
         s,
@@ -175,9 +212,18 @@ fn animation_log(s: &mut String, model: &Model<'_>, audio: &speechface_host::wav
     } else {
         Vec::new()
     };
-    let frames =
-        speechface_host::runtime::animate(model, audio, &events, Viewport::IDENTITY, CHUNK, |_| {})
-            .unwrap();
+    let mut frames = Vec::new();
+    speechface_host::runtime::animate_with(
+        front_end,
+        model,
+        &mut speechface_host::runtime::InMemory::new(audio),
+        &events,
+        Viewport::IDENTITY,
+        CHUNK,
+        |_| {},
+        |f| frames.push(f),
+    )
+    .unwrap();
     let mut rig = Rig::new(RigConfig::default());
     let mut all = Vec::new();
     for f in &frames {

@@ -4,7 +4,9 @@
 //! `firmware-example/expected/qemu.txt`). Re-bless: `SPEECHFACE_BLESS=1 cargo test -p
 //! speechface-tests --test firmware_snapshot`.
 
-use speechface_tests::firmware::{MODELS, events_c_source, events_source, expected_log, root};
+use speechface_tests::firmware::{
+    FrontEnd, MODELS, events_c_source, events_source, expected_log, root,
+};
 use speechface_tests::{check_file, data};
 
 #[test]
@@ -23,7 +25,14 @@ fn the_firmware_streams_the_clip_s_own_phone_events() {
 
 #[test]
 fn the_expected_firmware_log_is_what_the_host_runtime_computes() {
-    let log = expected_log();
+    let fixed = expected_log(FrontEnd::Fixed);
+    check_file(
+        &root().join("firmware-example/expected/qemu-fixed.txt"),
+        &fixed,
+        "the expected firmware log with the integer front-end",
+    );
+    assert!(fixed.contains("\nanimator front-end: fixed\n"));
+    let log = expected_log(FrontEnd::F32);
     check_file(
         &root().join("firmware-example/expected/qemu.txt"),
         &log,

@@ -31,6 +31,8 @@ INCBIN(clip_wav, "host-tools/assets/arctic_a0009.wav");
 #define CHUNK 160         /* samples per push: 10 ms at 16 kHz */
 #define PWM_MAX 20000     /* counts per PWM period of the servo channels */
 #define MEMORY_WORDS 2816 /* the animator's memory: 22 528 bytes (the models need 20 452 and 16 960) */
+/* The Cortex-M4F has an FPU: the f32 front-end (a core without one takes SF_FRONT_END_FIXED). */
+#define FRONT_END SF_FRONT_END_F32
 
 extern uint32_t _ebss[], _stack_top[];
 
@@ -166,7 +168,7 @@ static int animate(const wav *clip) {
     size_t pushed = 0, next = 0, n_events = 0, k;
     int16_t chunk[CHUNK];
     int32_t s = sf_model_get_info(&model, &info);
-    if (s == SF_OK) s = sf_animator_requirements(&model, &req);
+    if (s == SF_OK) s = sf_animator_requirements(&model, FRONT_END, &req);
     if (s != SF_OK) return fail("model", s);
     put("animator: workspace ");
     put_u64(req.workspace_bytes);
@@ -176,7 +178,7 @@ static int animate(const wav *clip) {
     put_u64(req.lookahead_samples);
     put(" samples)");
     end_line();
-    s = sf_animator_init(memory, sizeof memory, &model, &anim);
+    s = sf_animator_init(memory, sizeof memory, &model, FRONT_END, &anim);
     if (s == SF_OK) s = sf_rig_init(&rig, NULL);
     if (s != SF_OK) return fail("animator", s);
     if (info.reads_phones) n_events = sizeof EVENTS / sizeof EVENTS[0];
@@ -263,6 +265,9 @@ static int run_all(void) {
     if (s != SF_OK) return fail("the multimodal model", s);
     put("model signature: Ed25519, verified with the key starting ");
     put_hex((uint32_t)key[0] << 24 | (uint32_t)key[1] << 16 | (uint32_t)key[2] << 8 | key[3]);
+    end_line();
+    put("animator front-end: ");
+    put(FRONT_END == SF_FRONT_END_FIXED ? "fixed" : "f32");
     end_line();
     if (animate(&clip) != 0) return 1;
     s = open_model(live_sfm, live_sfm_end, key, "live model", ", signature verified");

@@ -38,12 +38,80 @@
 mod config;
 mod extractor;
 pub mod filterbank;
+pub mod fixed;
 
 pub use config::{
     ENERGY_FLOOR, Geometry, MAX_AUDIO_FPS, MAX_BANDS, MAX_FFT_LEN, MAX_FPS, MIN_FFT_LEN, MIN_FPS,
     MfscConfig, PREEMPHASIS, SUPPORTED_SAMPLE_RATES,
 };
 pub use extractor::{Frame, Mfsc, Repairs};
+pub use fixed::MfscFixed;
+
+/// A streaming front-end the [`Animator`](crate::animator::Animator) can run: [`Mfsc`] (`f32`,
+/// the default) or [`MfscFixed`] (integers, for cores without an FPU). Sealed: the two are the
+/// only ones.
+pub trait FrontEnd: sealed::Sealed + Sized {
+    /// The FFT length it is compiled for.
+    const FFT_LEN: usize;
+    #[doc(hidden)]
+    fn checked(config: &MfscConfig) -> Result<Geometry, Error>;
+    #[doc(hidden)]
+    fn blank() -> Self;
+    #[doc(hidden)]
+    fn fill(&mut self, config: &MfscConfig, geometry: Geometry);
+    /// Pushes 16-bit samples (see [`Mfsc::push_i16`]).
+    fn push_i16(&mut self, samples: &[i16], on_frame: impl FnMut(Frame<'_>)) -> usize;
+    /// Pushes `f32` samples (see [`Mfsc::push_f32`]).
+    fn push_f32(&mut self, samples: &[f32], on_frame: impl FnMut(Frame<'_>)) -> usize;
+    /// Ends the signal (see [`Mfsc::finish`]).
+    fn finish(&mut self, on_frame: impl FnMut(Frame<'_>)) -> usize;
+    /// Forgets the current signal (see [`Mfsc::reset`]).
+    fn reset(&mut self);
+    /// Builds it for `config` in place in `slot`, never moved (see [`Mfsc::new_in`]).
+    fn new_in<'s>(slot: &'s mut Option<Self>, config: &MfscConfig) -> Result<&'s mut Self, Error> {
+        let geometry = Self::checked(config)?;
+        let m = slot.insert(Self::blank());
+        m.fill(config, geometry);
+        Ok(m)
+    }
+}
+
+mod sealed {
+    pub trait Sealed {}
+    impl<const N: usize> Sealed for super::Mfsc<N> {}
+    impl<const N: usize> Sealed for super::MfscFixed<N> {}
+}
+
+macro_rules! front_end {
+    ($t:ident) => {
+        impl<const N: usize> FrontEnd for $t<N> {
+            const FFT_LEN: usize = N;
+            fn checked(config: &MfscConfig) -> Result<Geometry, Error> {
+                $t::<N>::checked(config)
+            }
+            fn blank() -> Self {
+                $t::<N>::blank()
+            }
+            fn fill(&mut self, config: &MfscConfig, geometry: Geometry) {
+                $t::<N>::fill(self, config, geometry)
+            }
+            fn push_i16(&mut self, samples: &[i16], on_frame: impl FnMut(Frame<'_>)) -> usize {
+                $t::<N>::push_i16(self, samples, on_frame)
+            }
+            fn push_f32(&mut self, samples: &[f32], on_frame: impl FnMut(Frame<'_>)) -> usize {
+                $t::<N>::push_f32(self, samples, on_frame)
+            }
+            fn finish(&mut self, on_frame: impl FnMut(Frame<'_>)) -> usize {
+                $t::<N>::finish(self, on_frame)
+            }
+            fn reset(&mut self) {
+                $t::<N>::reset(self)
+            }
+        }
+    };
+}
+front_end!(Mfsc);
+front_end!(MfscFixed);
 
 use crate::Error;
 
