@@ -43,15 +43,64 @@ pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
 
 /// `out[r] = x · w[r]` for each row: three rows per pass with the DSP instructions on Armv7E-M
 /// (feature `dsp`), [`rows_portable`] compiled for AVX2 on x86-64 processors that have it
-/// ([`super::dsp::x86`]), [`rows_portable`] elsewhere.
+/// ([`super::dsp::x86`]), [`rows_scalar`] on the other 32-bit targets, [`rows_portable`]
+/// elsewhere.
 #[inline(always)]
 fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     #[cfg(all(target_arch = "arm", feature = "dsp"))]
     super::dsp::rows_i8(x, w, out);
     #[cfg(target_arch = "x86_64")]
     super::dsp::x86::rows_i8(x, w, out);
-    #[cfg(not(any(all(target_arch = "arm", feature = "dsp"), target_arch = "x86_64")))]
+    // 32-bit cores without SIMD (Cortex-M0+, M3, RISC-V; also wasm32 and i686): four rows at a
+    // time, each input byte loaded once for the four.
+    #[cfg(all(
+        target_pointer_width = "32",
+        not(any(all(target_arch = "arm", feature = "dsp"), target_arch = "x86_64"))
+    ))]
+    rows_scalar(x, w, out);
+    #[cfg(not(any(
+        all(target_arch = "arm", feature = "dsp"),
+        target_arch = "x86_64",
+        target_pointer_width = "32"
+    )))]
     rows_portable(x, w, out);
+}
+
+/// [`rows_portable`] for 32-bit scalar cores: four rows per pass, their four sums in registers,
+/// each input byte loaded once for the four (a load and a multiply-accumulate per MAC instead of
+/// the lanes' loads and stores). The same sums: integer additions in any order.
+#[inline(always)]
+#[cfg_attr(
+    not(all(
+        target_pointer_width = "32",
+        not(any(all(target_arch = "arm", feature = "dsp"), target_arch = "x86_64"))
+    )),
+    allow(dead_code)
+)]
+pub fn rows_scalar(x: &[i8], w: &[u8], out: &mut [i32]) {
+    let n = x.len().max(1);
+    let mut quads = out.chunks_exact_mut(4);
+    let mut rows = w.chunks_exact(4 * n);
+    for (quad, rows4) in (&mut quads).zip(&mut rows) {
+        let (r0, rest) = rows4.split_at(n);
+        let (r1, rest) = rest.split_at(n);
+        let (r2, r3) = rest.split_at(n);
+        let (mut s0, mut s1, mut s2, mut s3) = (0i32, 0i32, 0i32, 0i32);
+        for ((((&xi, &a), &b), &c), &d) in x.iter().zip(r0).zip(r1).zip(r2).zip(r3) {
+            let xi = i32::from(xi);
+            s0 = s0.wrapping_add(xi * i32::from(a as i8));
+            s1 = s1.wrapping_add(xi * i32::from(b as i8));
+            s2 = s2.wrapping_add(xi * i32::from(c as i8));
+            s3 = s3.wrapping_add(xi * i32::from(d as i8));
+        }
+        quad.copy_from_slice(&[s0, s1, s2, s3]);
+    }
+    let rest = rows.remainder().chunks_exact(n);
+    for (acc, row) in quads.into_remainder().iter_mut().zip(rest) {
+        *acc = x.iter().zip(row).fold(0i32, |s, (&xi, &wi)| {
+            s.wrapping_add(i32::from(xi) * i32::from(wi as i8))
+        });
+    }
 }
 
 /// One [`dot_i8`] per row: the portable row loop.

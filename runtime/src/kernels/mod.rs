@@ -138,6 +138,12 @@ mod tests {
             reference::dense_i8(&x, &w, &mut a);
             fast::dense_i8(&x, &w, &mut b);
             assert_eq!(a, b, "{n_in}×{n_out}");
+            // Each portable form, whichever this target dispatches to.
+            fast::rows_scalar(&x, &w, &mut b);
+            assert_eq!(a, b, "{n_in}×{n_out} scalar rows");
+            b.fill(3);
+            fast::rows_portable(&x, &w, &mut b);
+            assert_eq!(a, b, "{n_in}×{n_out} lanes");
             // Extremes: every product −127·−127 must not overflow for these widths.
             let x = vec![-127i8; n_in];
             let w = vec![(-127i8) as u8; n_in * n_out];
