@@ -1,5 +1,5 @@
-//! Puts the board's memory map (`memory/`: the AN505's for Armv8-M, the AN385/AN386's for the
-//! others) where cortex-m-rt's `link.x` finds it, as `memory.x`, and rebuilds when it changes.
+//! Puts the board's memory map (`memory/`: the AN505's for Armv8-M, QEMU `virt`'s for RISC-V, the
+//! AN385/AN386's for the others) where cortex-m-rt's `link.x` finds it, as `memory.x`, and rebuilds when it changes.
 //! (No `memory.x` lies in the package root: the linker would take it before this one.)
 
 use std::path::PathBuf;
@@ -9,6 +9,8 @@ fn main() {
     let target = std::env::var("TARGET").unwrap_or_default();
     let map = if target.starts_with("thumbv8m") {
         "memory/mps2-an505.x"
+    } else if target.starts_with("riscv32") {
+        "memory/qemu-virt-riscv32.x"
     } else {
         "memory/mps2-an385-an386.x"
     };

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The firmware example, checked on four Arm cores: builds it for each target, runs it in QEMU on
-# the board model for its core (qemu-run.sh), and compares its log, line for line, with the log
+# The firmware example, checked on four Arm cores and a RISC-V one: builds it for each target,
+# runs it in QEMU on the board model for its core (qemu-run.sh), and compares its log, line for line, with the log
 # the host runtime computes for the same models and clip (written afresh by the tests crate)
 # and with the committed snapshot `expected/qemu.txt`; then checks the section sizes, the painted
 # stack's high-water mark and the MFSC and network instruction counts against the budgets:
@@ -8,20 +8,21 @@
 # with the real-time table (instructions per second at 25 fps on a named part of each core).
 #   thumbv7em-none-eabihf   Cortex-M4F  mps2-an386   DSP kernels
 #   thumbv8m.main-none-eabihf  Cortex-M33  mps2-an505   DSP kernels (target-cpu=cortex-m33)
-#   thumbv7m-none-eabi      Cortex-M3   mps2-an385   portable kernels, soft float
-#   thumbv6m-none-eabi      Cortex-M0+  mps2-an385   portable kernels, soft float (Armv6-M code
-#                                       on the M3 model: the same instructions an M0+ runs)
-# Needs qemu-system-arm, defmt-print, GNU size and the four rustup targets (.ci/check installs
-# them).
+#   thumbv7m-none-eabi      Cortex-M3   mps2-an385   scalar kernels, integer front-end
+#   thumbv6m-none-eabi      Cortex-M0+  mps2-an385   scalar kernels, integer front-end (Armv6-M
+#                                       code on the M3 model: the same instructions an M0+ runs)
+#   riscv32imc-unknown-none-elf  RV32IMC (ESP32-C3's ISA)  virt  scalar kernels, integer front-end
+# Needs qemu-system-arm, qemu-system-riscv32 (Debian qemu-system-misc), defmt-print, GNU size and
+# the five rustup targets (.ci/check installs them).
 # Usage: firmware-example/check.sh [OUT_DIR] [TARGET…]   (OUT_DIR keeps the logs; default: a
-# temp folder; TARGETs: default all four)
+# temp folder; TARGETs: default all five)
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/.." && pwd)"
 out="${1:-$(mktemp -d)}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(thumbv7em-none-eabihf thumbv8m.main-none-eabihf thumbv7m-none-eabi thumbv6m-none-eabi)
+[ ${#targets[@]} -gt 0 ] || targets=(thumbv7em-none-eabihf thumbv8m.main-none-eabihf thumbv7m-none-eabi thumbv6m-none-eabi riscv32imc-unknown-none-elf)
 mkdir -p "$out"
 target_dir="${CARGO_TARGET_DIR:-$here/target}"
 
@@ -36,7 +37,7 @@ run_target() {
     mkdir -p "$dir"
     # No FPU, no DSP: the portable kernels and the integer front-end.
     case $target in
-        thumbv7m-* | thumbv6m-*)
+        thumbv7m-* | thumbv6m-* | riscv32imc-*)
             features=(--no-default-features --features fixed)
             host="$out/host-fixed.txt" snapshot="$here/expected/qemu-fixed.txt" ;;
     esac
@@ -57,13 +58,14 @@ run_target() {
     compare "committed snapshot" "$snapshot"
 
     # Section sizes (GNU size, SysV format) and the stack high-water mark the firmware printed.
-    declare -A got=()
+    declare -A got=([vectors]=0 [ehframe]=0)
     while read -r name size _; do
         case $name in
             .vector_table) got[vectors]=$size ;;
             .text) got[text]=$size ;;
             .rodata) got[rodata]=$size ;;
             .data) got[data]=$size ;;
+            .eh_frame) got[ehframe]=$size ;;
             .bss) got[bss]=$size ;;
         esac
     done < <(size -A "$elf")
@@ -79,7 +81,7 @@ run_target() {
     if [ -z "${got[mfsc]}" ] || [ -z "$net" ]; then echo "FAIL no MFSC or network count in the firmware log"; status=1; return; fi
     read -r net_instructions net_macs <<< "$net"
     got[net_mpm]=$(( (net_instructions * 1000 + net_macs - 1) / net_macs ))
-    got[flash]=$((got[vectors] + got[text] + got[rodata] + got[data]))
+    got[flash]=$((got[vectors] + got[text] + got[rodata] + got[ehframe] + got[data]))
     got[ram]=$((got[data] + got[bss] + got[stack]))
     got[animator]=$(sed -n 's/^measure: animator \([0-9]*\) instructions per video frame.*/\1/p' "$dir/qemu-full.txt")
     got[live]=$(sed -n 's/^measure: live animator \([0-9]*\) instructions per video frame.*/\1/p' "$dir/qemu-full.txt")
@@ -110,6 +112,7 @@ part() {
         thumbv8m.main-none-eabihf) echo "RP2350 150 MHz" ;;
         thumbv7m-none-eabi) echo "STM32F103 72 MHz" ;;
         thumbv6m-none-eabi) echo "RP2040 133 MHz" ;;
+        riscv32imc-unknown-none-elf) echo "ESP32-C3 160 MHz" ;;
     esac
 }
 for t in "${targets[@]}"; do

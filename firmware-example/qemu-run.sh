@@ -2,7 +2,8 @@
 # Cargo's runner for the firmware: boots ELF in QEMU on the Arm MPS2 board model for its core —
 # `mps2-an386` (Cortex-M4F) for thumbv7em builds, `mps2-an505` (Cortex-M33) for thumbv8m.main,
 # `mps2-an385` (Cortex-M3) for thumbv7m and for thumbv6m (Armv6-M code runs unchanged on the
-# Armv7-M core; counts are of the same instructions an M0+ runs) — with semihosting on, and
+# Armv7-M core; counts are of the same instructions an M0+ runs), and QEMU's RISC-V `virt` board
+# (`qemu-system-riscv32`, Debian `qemu-system-misc`) for riscv32imc — with semihosting on, and
 # decodes the defmt frames it writes to semihosting's standard output with `defmt-print`
 # (`cargo install defmt-print`). The target is read from the ELF's path (cargo's
 # `target/TRIPLE/…`). QEMU's exit status is the firmware's (semihosting exit). Set ICOUNT=1 for
@@ -10,13 +11,15 @@
 # virtual time).
 set -euo pipefail
 elf=$1
+qemu=qemu-system-arm
 case $elf in
+    *riscv32imc-unknown-none-elf*) qemu=qemu-system-riscv32 board=(-machine virt -bios none) ;;
     *thumbv8m.main-none-eabihf*) board=(-machine mps2-an505 -cpu cortex-m33) ;;
     *thumbv7m-none-eabi* | *thumbv6m-none-eabi*) board=(-machine mps2-an385 -cpu cortex-m3) ;;
     *) board=(-machine mps2-an386 -cpu cortex-m4) ;;
 esac
 icount=()
 [ "${ICOUNT:-0}" = 1 ] && icount=(-icount shift=0)
-qemu-system-arm "${board[@]}" -nographic \
+"$qemu" "${board[@]}" -nographic \
     -semihosting-config enable=on,target=native "${icount[@]}" \
     -kernel "$elf" | defmt-print -e "$elf" --log-format "{s}"

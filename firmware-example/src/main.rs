@@ -20,7 +20,6 @@ mod count;
 mod events;
 mod stack;
 
-use cortex_m_rt::entry;
 use defmt_semihosting as _;
 use speechface::animator::{AnimFrame, Animator};
 use speechface::mfsc::{FrontEnd, Mfsc, MfscConfig, MfscFixed};
@@ -99,7 +98,8 @@ fn fnv(h: &mut u64, values: impl IntoIterator<Item = f32>) {
     }
 }
 
-#[entry]
+#[cfg_attr(target_arch = "arm", cortex_m_rt::entry)]
+#[cfg_attr(target_arch = "riscv32", riscv_rt::entry)]
 fn main() -> ! {
     stack::paint();
     let code = match run() {
@@ -137,11 +137,7 @@ fn public_key(text: &str) -> Result<[u8; 32], Failure> {
 }
 
 fn run() -> Result<(), Failure> {
-    let counter = Counter::start(
-        cortex_m::Peripherals::take()
-            .ok_or(Failure::Peripherals)?
-            .SYST,
-    );
+    let counter = Counter::start().ok_or(Failure::Peripherals)?;
     // The signed path: a model whose signature is not the key's is never loaded.
     let key = public_key(PUBLIC_KEY)?;
     let t = counter.now();
@@ -182,15 +178,35 @@ fn run() -> Result<(), Failure> {
     mfsc_count(wav, &counter)?;
     defmt::println!("animator front-end: {=str}", FRONT_NAME);
     let req = Anim::requirements(&model);
-    let workspace = cortex_m::singleton!(: [u32; WORKSPACE_WORDS] = [0; WORKSPACE_WORDS]).ok_or(
-        Failure::Workspace {
+    with_workspace(|workspace| {
+        let workspace = workspace.ok_or(Failure::Workspace {
             needed: req.workspace_words,
             have: 0,
-        },
-    )?;
-    network_count(&model, &mut workspace[..], &counter)?;
-    animate(&model, "", wav, &mut workspace[..], &counter)?;
-    live(&key, wav, &mut workspace[..], &counter)
+        })?;
+        network_count(&model, &mut workspace[..], &counter)?;
+        animate(&model, "", wav, &mut workspace[..], &counter)?;
+        live(&key, wav, &mut workspace[..], &counter)
+    })
+}
+
+/// `f` on the animator workspace, a static (`None` if it was taken already).
+#[cfg(target_arch = "arm")]
+fn with_workspace<R>(f: impl FnOnce(Option<&mut [u32; WORKSPACE_WORDS]>) -> R) -> R {
+    f(cortex_m::singleton!(: [u32; WORKSPACE_WORDS] = [0; WORKSPACE_WORDS]))
+}
+
+/// `f` on the animator workspace, a static, inside one critical section (interrupts off: the
+/// firmware takes none).
+#[cfg(target_arch = "riscv32")]
+fn with_workspace<R>(f: impl FnOnce(Option<&mut [u32; WORKSPACE_WORDS]>) -> R) -> R {
+    use core::cell::RefCell;
+    use critical_section::Mutex;
+    static WORKSPACE: Mutex<RefCell<[u32; WORKSPACE_WORDS]>> =
+        Mutex::new(RefCell::new([0; WORKSPACE_WORDS]));
+    critical_section::with(|cs| match WORKSPACE.borrow(cs).try_borrow_mut() {
+        Ok(mut ws) => f(Some(&mut ws)),
+        Err(_) => f(None),
+    })
 }
 
 fn precision(model: &Model<'_>) -> &'static str {
@@ -743,8 +759,22 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
     semihosting::process::exit(101)
 }
 
+#[cfg(target_arch = "arm")]
 #[cortex_m_rt::exception]
 unsafe fn HardFault(frame: &cortex_m_rt::ExceptionFrame) -> ! {
     defmt::error!("hard fault at pc {=u32:#x}", frame.pc());
+    semihosting::process::exit(102)
+}
+
+/// RISC-V: any exception (an illegal instruction, a misaligned or faulting access) ends the run.
+#[cfg(target_arch = "riscv32")]
+#[unsafe(export_name = "ExceptionHandler")]
+fn exception(frame: &riscv_rt::TrapFrame) -> ! {
+    defmt::error!(
+        "exception {=usize} at pc {=usize:#x}",
+        riscv::register::mcause::read().code(),
+        riscv::register::mepc::read()
+    );
+    let _ = frame;
     semihosting::process::exit(102)
 }
