@@ -97,7 +97,8 @@ fn cmul_q15_halves(xr: i32, xi: i32, wr: i32, wi: i32) -> (i32, i32) {
 /// Streaming integer MFSC extractor for an FFT of `N` points: the API of
 /// [`Mfsc`](super::Mfsc), the same framing and streaming guarantees (chunking never changes a
 /// bit), integer arithmetic throughout (see the [module docs](self)). Its state is about
-/// `15·N + 9·MAX_BANDS` bytes (8.4 KB for `N = 512`).
+/// `15·N + 12·MAX_BANDS` bytes and a 516-byte log table (9.7 KB for `N = 512`; the `f32` one's
+/// is 9.2 KB).
 #[derive(Clone)]
 pub struct MfscFixed<const N: usize> {
     geometry: Geometry,
