@@ -1,26 +1,56 @@
-//! How far the integer front-end moves a model's landmarks from the `f32` one's, over WAV files:
-//! `cargo run --release -p speechface-tests --example frontend_deviation -- MODEL.sfm A.wav B.wav
-//! …` prints the RMS and largest distance per landmark (px) and a bound on the relative change of
-//! a shape MSE `M` (px²) measured on the same files: `|√M' − √M| ≤ RMS` (Minkowski), so
-//! `|M'/M − 1| ≤ 2·RMS/√M + RMS²/M`. Audio-only models (no phone events are pushed).
+//! How far the integer front-end moves a model's landmarks from the `f32` one's:
+//!
+//! `cargo run --release -p speechface-tests --example frontend_deviation -- MODEL.sfm A.wav B.wav …`
+//! (audio only), or `… -- MODEL.sfm --corpus DIR --speaker S` (a corpus `speechface corpus
+//! import` wrote: the speaker's utterances, with their phone events for models that read them)
+//!
+//! prints the RMS and the largest distance per landmark (px) and a bound on the relative change
+//! of a shape MSE `M` (px² per landmark) measured on the same utterances: `|√M' − √M| ≤ RMS`
+//! (Minkowski), so `|M'/M − 1| ≤ 2·RMS/√M + RMS²/M`.
 
-use speechface_host::runtime::{FrontEnd, InMemory, animate_with};
+use speechface::phones::Phone;
+use speechface_host::runtime::{FrontEnd, InMemory, animate_with, events};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let (model_path, wavs) = args.split_first().expect("usage: MODEL.sfm WAV…");
+    let (model_path, rest) = args
+        .split_first()
+        .expect("usage: MODEL.sfm (WAV… | --corpus DIR --speaker S)");
     let bytes = std::fs::read(model_path).unwrap_or_else(|e| panic!("{model_path}: {e}"));
     let model = speechface::model::Model::from_bytes(&bytes).expect("a speechface model");
+    // (audio file, phone events) of each utterance.
+    let mut inputs: Vec<(std::path::PathBuf, Vec<(Phone, f64)>)> = Vec::new();
+    if rest.first().map(String::as_str) == Some("--corpus") {
+        let [_, dir, flag, speaker] = rest else {
+            panic!("usage: MODEL.sfm --corpus DIR --speaker S");
+        };
+        assert_eq!(flag, "--speaker", "usage: MODEL.sfm --corpus DIR --speaker S");
+        let dir = std::path::Path::new(dir);
+        let manifest = speechface_host::corpus::Manifest::read(dir).expect("a corpus");
+        for (i, u) in manifest.utterances.iter().enumerate() {
+            if &u.speaker == speaker {
+                let u = manifest.load(dir, i).expect("an utterance");
+                let ev = if model.arch().uses_phones() {
+                    events(&u.phones)
+                } else {
+                    Vec::new()
+                };
+                inputs.push((u.audio_path, ev));
+            }
+        }
+    } else {
+        inputs.extend(rest.iter().map(|w| (w.into(), Vec::new())));
+    }
     let (mut sq, mut n, mut max) = (0f64, 0u64, 0f64);
-    for wav in wavs {
-        let audio = speechface_host::wav::read(std::path::Path::new(wav)).expect("a WAV file");
+    for (wav, ev) in &inputs {
+        let audio = speechface_host::wav::read(wav).expect("a WAV file");
         let run = |fe| {
             let mut frames = Vec::new();
             animate_with(
                 fe,
                 &model,
                 &mut InMemory::new(&audio),
-                &[],
+                ev,
                 speechface::animator::Viewport::IDENTITY,
                 160,
                 |_| {},
@@ -41,8 +71,8 @@ fn main() {
     }
     let rms = (sq / n.max(1) as f64).sqrt();
     println!(
-        "{model_path}: {} files, {n} landmark positions: RMS {rms:.6} px, max {max:.4} px",
-        wavs.len()
+        "{model_path}: {} utterances, {n} landmark positions: RMS {rms:.6} px, max {max:.4} px",
+        inputs.len()
     );
     println!(
         "bound on |MSE'/MSE - 1| for a per-landmark MSE M: 2·{rms:.6}/√M + {:.2e}/M",
