@@ -24,7 +24,10 @@ fn main() {
         let [_, dir, flag, speaker] = rest else {
             panic!("usage: MODEL.sfm --corpus DIR --speaker S");
         };
-        assert_eq!(flag, "--speaker", "usage: MODEL.sfm --corpus DIR --speaker S");
+        assert_eq!(
+            flag, "--speaker",
+            "usage: MODEL.sfm --corpus DIR --speaker S"
+        );
         let dir = std::path::Path::new(dir);
         let manifest = speechface_host::corpus::Manifest::read(dir).expect("a corpus");
         for (i, u) in manifest.utterances.iter().enumerate() {
