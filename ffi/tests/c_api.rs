@@ -39,12 +39,13 @@ fn clip() -> Vec<i16> {
 /// them).
 fn events() -> Vec<(u32, f64)> {
     let text = std::fs::read_to_string(root().join("firmware-example/src/events.rs")).unwrap();
+    // Lines `(p(INDEX), START), // name`.
     let events: Vec<(u32, f64)> = text
         .lines()
-        .filter_map(|l| l.trim().strip_prefix('('))
-        .filter_map(|l| l.split_once("),"))
-        .map(|(pair, _)| {
-            let (p, t) = pair.split_once(", ").unwrap();
+        .filter_map(|l| l.trim().strip_prefix("(p("))
+        .filter_map(|l| l.split_once("), "))
+        .map(|(p, rest)| {
+            let t = rest.split_once("),").unwrap().0;
             (p.parse().unwrap(), t.parse().unwrap())
         })
         .collect();

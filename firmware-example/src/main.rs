@@ -21,7 +21,7 @@ mod events;
 mod stack;
 
 use defmt_semihosting as _;
-use speechface::animator::{AnimFrame, Animator};
+use speechface::animator::{AnimFrame, Animator, PhoneFeed};
 use speechface::mfsc::{FrontEnd, Mfsc, MfscConfig, MfscFixed};
 use speechface::model::{Model, Precision};
 use speechface::network;
@@ -73,7 +73,6 @@ enum Failure {
     Clip(WavError),
     Rate { clip: u32, model: u32 },
     Workspace { needed: usize, have: usize },
-    Phone(u8),
     Pwm(PwmFailed),
     Peripherals,
     Kernel { n: usize, rows: usize },
@@ -725,30 +724,20 @@ fn stream(
     wav: Wav<'_>,
     on_frame: &mut impl FnMut(&AnimFrame<'_>),
 ) -> Result<(), Failure> {
-    let phone = |p: u8| Phone::from_index(usize::from(p)).ok_or(Failure::Phone(p));
-    let rate = f64::from(wav.sample_rate);
-    let all: &[(u8, f64)] = if anim.model().arch().uses_phones() {
+    let events = if anim.model().arch().uses_phones() {
         events::EVENTS
     } else {
         &[]
     };
-    let mut events = all.iter().peekable();
-    let mut pushed = 0usize;
+    let mut feed = PhoneFeed::new(events, wav.sample_rate);
+    let mut pushed = 0u64;
     for_each_chunk(wav, |chunk| {
-        while let Some(&&(p, start)) = events.peek() {
-            if start * rate > (pushed + chunk.len()) as f64 {
-                break;
-            }
-            anim.push_phone(phone(p)?, start)?;
-            events.next();
-        }
+        pushed += chunk.len() as u64;
+        feed.until(anim, pushed)?;
         anim.push_i16(chunk, &mut *on_frame);
-        pushed += chunk.len();
         Ok(())
     })?;
-    for &(p, start) in events {
-        anim.push_phone(phone(p)?, start)?;
-    }
+    feed.rest(anim)?;
     anim.finish(&mut *on_frame);
     Ok(())
 }

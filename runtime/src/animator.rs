@@ -972,27 +972,17 @@ mod tests {
         chunk: usize,
     ) -> Vec<Emitted> {
         let mut out = Vec::new();
-        let mut pending = ev.iter().peekable();
-        let rate = 16_000.0;
-        let mut pushed = 0usize;
+        // Phones known before the audio reaching their start.
+        let mut feed = PhoneFeed::new(ev, 16_000);
+        let mut pushed = 0u64;
         for c in audio.chunks(chunk) {
-            // Phones known before the audio reaching their start.
-            while let Some(&&(p, s)) = pending.peek() {
-                if s * rate <= (pushed + c.len()) as f64 {
-                    a.push_phone(p, s).unwrap();
-                    pending.next();
-                } else {
-                    break;
-                }
-            }
+            pushed += c.len() as u64;
+            feed.until(a, pushed).unwrap();
             a.push_i16(c, |f| {
                 out.push((f.index, f.pca.to_vec(), f.phone, *f.landmarks))
             });
-            pushed += c.len();
         }
-        for &(p, s) in pending {
-            a.push_phone(p, s).unwrap();
-        }
+        feed.rest(a).unwrap();
         a.finish(|f| out.push((f.index, f.pca.to_vec(), f.phone, *f.landmarks)));
         out
     }

@@ -66,12 +66,20 @@ pub fn events_source() -> String {
          //! Generated from `tests/data/arctic_a0009_phone.lab` by `tests/src/firmware.rs`;\n\
          //! regenerate with `SPEECHFACE_BLESS=1 cargo test -p speechface-tests --test \
          firmware_snapshot`.\n\n\
-         /// (phone index in `speechface::phones`, start time in seconds), in time order.\n\
-         pub const EVENTS: &[(u8, f64)] = &["
+         use speechface::phones::Phone;\n\n\
+         /// The phone of index `i` in `speechface::phones` (a wrong index fails the build).\n\
+         const fn p(i: usize) -> Phone {{\n    \
+             match Phone::from_index(i) {{\n        \
+                 Some(p) => p,\n        \
+                 None => panic!(\"not a phone index\"),\n    \
+             }}\n\
+         }}\n\n\
+         /// (phone, start time in seconds), in time order.\n\
+         pub const EVENTS: &[(Phone, f64)] = &["
     )
     .unwrap();
     for (p, t) in events() {
-        writeln!(s, "    ({}, {t:?}), // {}", p.index(), p.name()).unwrap();
+        writeln!(s, "    (p({}), {t:?}), // {}", p.index(), p.name()).unwrap();
     }
     writeln!(s, "];").unwrap();
     s

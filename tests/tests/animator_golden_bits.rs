@@ -47,15 +47,14 @@ fn render(model_file: &str) -> String {
     let audio = clip();
     let ev = events();
     let mut frames: Vec<(Vec<f32>, [[f32; 2]; 36])> = Vec::new();
-    let mut next = 0;
-    for (i, chunk) in audio.chunks(400).enumerate() {
-        let end = ((i + 1) * 400) as f64 / 25_000.0;
-        while next < ev.len() && ev[next].1 <= end {
-            a.push_phone(ev[next].0, ev[next].1).unwrap();
-            next += 1;
-        }
+    let mut feed = speechface::animator::PhoneFeed::new(&ev, 25_000);
+    let mut pushed = 0u64;
+    for chunk in audio.chunks(400) {
+        pushed += chunk.len() as u64;
+        feed.until(&mut a, pushed).unwrap();
         a.push_i16(chunk, |f| frames.push((f.pca.to_vec(), *f.landmarks)));
     }
+    feed.rest(&mut a).unwrap();
     a.finish(|f| frames.push((f.pca.to_vec(), *f.landmarks)));
     let pca_hash = fnv1a64(frames.iter().flat_map(|f| f.0.iter().copied()));
     let lm_hash = fnv1a64(frames.iter().flat_map(|f| f.1.iter().flatten().copied()));
