@@ -101,6 +101,25 @@ run_target() {
 }
 for t in "${targets[@]}"; do run_target "$t"; done
 
+# The Armv7E-M build also on the AN500's Cortex-M7 (the same ELF): the same log, and its counts.
+if [[ " ${targets[*]} " == *" thumbv7em-none-eabihf "* ]]; then
+    echo
+    echo "== thumbv7em-none-eabihf on the Cortex-M7 (mps2-an500): the same ELF"
+    m7="$out/cortex-m7"
+    mkdir -p "$m7"
+    (cd "$here" && BOARD=an500 ICOUNT=1 timeout 900 ./qemu-run.sh \
+        "$target_dir/thumbv7em-none-eabihf/release/speechface-firmware") > "$m7/qemu-full.txt"
+    grep -v '^measure: ' "$m7/qemu-full.txt" > "$m7/qemu.txt" || true
+    if diff -u "$out/host.txt" "$m7/qemu.txt" > "$m7/diff.txt"; then
+        echo "ok   firmware log on the M7 = host runtime ($(wc -l < "$m7/qemu.txt") lines)"
+    else
+        echo "FAIL the M7's firmware log differs from the host's:"; head -20 "$m7/diff.txt"; status=1
+    fi
+    count() { sed -n "s/^measure: $1 \([0-9]*\) instructions per $2.*/\1/p" "$m7/qemu-full.txt"; }
+    table[cortex-m7]="$(count animator 'video frame') $(count 'live animator' 'video frame') $(count mfsc 'audio frame') $(count 'mfsc fixed' 'audio frame') ${table[thumbv7em-none-eabihf]##* }"
+    targets+=(cortex-m7)
+fi
+
 # Real-time load: 25 video frames (100 MFSC frames) per second of audio; one cycle per
 # instruction (a lower bound: loads and multiplies take more on some of these cores).
 echo
@@ -113,6 +132,7 @@ part() {
         thumbv7m-none-eabi) echo "STM32F103 72 MHz" ;;
         thumbv6m-none-eabi) echo "RP2040 133 MHz" ;;
         riscv32imc-unknown-none-elf) echo "ESP32-C3 160 MHz" ;;
+        cortex-m7) echo "STM32H743 480 MHz" ;;
     esac
 }
 for t in "${targets[@]}"; do

@@ -18,6 +18,8 @@ case $elf in
     *thumbv7m-none-eabi* | *thumbv6m-none-eabi*) board=(-machine mps2-an385 -cpu cortex-m3) ;;
     *) board=(-machine mps2-an386 -cpu cortex-m4) ;;
 esac
+# BOARD=an500: the Armv7E-M build on the AN500's Cortex-M7 instead (the same ELF runs there).
+[ "${BOARD:-}" = an500 ] && board=(-machine mps2-an500 -cpu cortex-m7)
 icount=()
 [ "${ICOUNT:-0}" = 1 ] && icount=(-icount shift=0)
 "$qemu" "${board[@]}" -nographic \
