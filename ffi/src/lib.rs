@@ -1107,6 +1107,19 @@ unsafe fn copy_name(name: &str, buf: *mut c_char, len: usize) -> i32 {
     name.len() as i32
 }
 
+/// Entry `index` of `names` and a NUL into `buf` ([`copy_name`]), or `SF_ERR_INVALID_ARGUMENT`
+/// past the end of the list.
+///
+/// # Safety
+/// As [`copy_name`].
+unsafe fn copy_listed_name(names: &[&str], index: u32, buf: *mut c_char, len: usize) -> i32 {
+    match names.get(index as usize) {
+        // SAFETY: the caller's contract.
+        Some(name) => unsafe { copy_name(name, buf, len) },
+        None => SF_ERR_INVALID_ARGUMENT.into(),
+    }
+}
+
 /// The index of the phone named `name` (`len` bytes, ARPAbet as in `speechface::phones`: `aa`,
 /// `b`, `sil`, …; upper case accepted), or `SF_ERR_UNKNOWN_PHONE`.
 ///
@@ -1165,11 +1178,8 @@ pub unsafe extern "C" fn sf_blendshapes(frame: *const SfFrame, out: *mut f32) ->
 /// `buf` is valid for `len` bytes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sf_blendshape_name(index: u32, buf: *mut c_char, len: usize) -> i32 {
-    match speechface::blendshapes::NAMES.get(index as usize) {
-        // SAFETY: the caller's contract.
-        Some(name) => unsafe { copy_name(name, buf, len) },
-        None => SF_ERR_INVALID_ARGUMENT.into(),
-    }
+    // SAFETY: the caller's contract.
+    unsafe { copy_listed_name(&speechface::blendshapes::NAMES, index, buf, len) }
 }
 
 /// Starts frame-by-frame OVR visemes for frames at `fps` frames per second (the model's).
@@ -1217,11 +1227,8 @@ pub unsafe extern "C" fn sf_visemes_push(
 /// `buf` is valid for `len` bytes.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn sf_viseme_name(index: u32, buf: *mut c_char, len: usize) -> i32 {
-    match speechface::visemes::NAMES.get(index as usize) {
-        // SAFETY: the caller's contract.
-        Some(name) => unsafe { copy_name(name, buf, len) },
-        None => SF_ERR_INVALID_ARGUMENT.into(),
-    }
+    // SAFETY: the caller's contract.
+    unsafe { copy_listed_name(&speechface::visemes::NAMES, index, buf, len) }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -210,8 +210,30 @@ pub fn animate(
     chunk: usize,
     progress: impl FnMut(u64),
 ) -> Result<Vec<AnimatedFrame>, Error> {
+    animate_front(
+        FrontEnd::F32,
+        model,
+        audio,
+        events,
+        viewport,
+        chunk,
+        progress,
+    )
+}
+
+/// [`animate`] with the front-end `front_end`.
+pub fn animate_front(
+    front_end: FrontEnd,
+    model: &Model<'_>,
+    audio: &Audio,
+    events: &[(Phone, f64)],
+    viewport: Viewport,
+    chunk: usize,
+    progress: impl FnMut(u64),
+) -> Result<Vec<AnimatedFrame>, Error> {
     let mut frames = Vec::new();
-    animate_from(
+    animate_with(
+        front_end,
         model,
         &mut InMemory::new(audio),
         events,

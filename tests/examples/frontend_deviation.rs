@@ -8,8 +8,9 @@
 //! of a shape MSE `M` (px² per landmark) measured on the same utterances: `|√M' − √M| ≤ RMS`
 //! (Minkowski), so `|M'/M − 1| ≤ 2·RMS/√M + RMS²/M`.
 
+use speechface::animator::Viewport;
 use speechface::phones::Phone;
-use speechface_host::runtime::{FrontEnd, InMemory, animate_with, events};
+use speechface_host::runtime::{FrontEnd, animate_front, events};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -48,23 +49,12 @@ fn main() {
     for (wav, ev) in &inputs {
         let audio = speechface_host::wav::read(wav).expect("a WAV file");
         let run = |fe| {
-            let mut frames = Vec::new();
-            animate_with(
-                fe,
-                &model,
-                &mut InMemory::new(&audio),
-                ev,
-                speechface::animator::Viewport::IDENTITY,
-                160,
-                |_| {},
-                |f| frames.push(f.landmarks),
-            )
-            .expect("animates");
-            frames
+            animate_front(fe, &model, &audio, ev, Viewport::IDENTITY, 160, |_| {})
+                .expect("animates")
         };
         let (a, b) = (run(FrontEnd::F32), run(FrontEnd::Fixed));
         for (fa, fb) in a.iter().zip(&b) {
-            for (p, q) in fa.iter().zip(fb) {
+            for (p, q) in fa.landmarks.iter().zip(&fb.landmarks) {
                 let d2 = f64::from(p[0] - q[0]).powi(2) + f64::from(p[1] - q[1]).powi(2);
                 sq += d2;
                 n += 1;

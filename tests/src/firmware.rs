@@ -220,16 +220,14 @@ fn animation_log(
     } else {
         Vec::new()
     };
-    let mut frames = Vec::new();
-    speechface_host::runtime::animate_with(
+    let frames = speechface_host::runtime::animate_front(
         front_end,
         model,
-        &mut speechface_host::runtime::InMemory::new(audio),
+        audio,
         &events,
         Viewport::IDENTITY,
         CHUNK,
         |_| {},
-        |f| frames.push(f),
     )
     .unwrap();
     let mut rig = Rig::new(RigConfig::default());

@@ -195,7 +195,8 @@ fn silence_and_hostile_samples_give_the_floor_or_finite_values() {
 /// landmark deviation.
 #[test]
 fn the_shipped_models_move_the_landmarks_by_a_fraction_of_a_pixel_with_the_integer_front_end() {
-    use speechface_host::runtime::{FrontEnd, InMemory, animate_with, events};
+    use speechface::animator::Viewport;
+    use speechface_host::runtime::{FrontEnd, animate_front, events};
     let mut worst = 0f32;
     for name in [
         "tiny-audio.sfm",
@@ -227,19 +228,7 @@ fn the_shipped_models_move_the_landmarks_by_a_fraction_of_a_pixel_with_the_integ
                 Vec::new()
             };
             let run = |fe| {
-                let mut frames = Vec::new();
-                animate_with(
-                    fe,
-                    &model,
-                    &mut InMemory::new(&audio),
-                    &ev,
-                    speechface::animator::Viewport::IDENTITY,
-                    160,
-                    |_| {},
-                    |f| frames.push(f),
-                )
-                .unwrap();
-                frames
+                animate_front(fe, &model, &audio, &ev, Viewport::IDENTITY, 160, |_| {}).unwrap()
             };
             let (a, b) = (run(FrontEnd::F32), run(FrontEnd::Fixed));
             assert_eq!(a.len(), b.len());

@@ -488,17 +488,27 @@ fn add_bin(sums: &mut [u64], seg: u8, up: u16, p: u64) {
 /// `x²` for `|x| < 2³¹`, exactly, in 64 bits.
 #[inline(always)]
 fn square(x: i32) -> u64 {
-    let m = u64::from(x.unsigned_abs());
     #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
     {
+        let m = u64::from(x.unsigned_abs());
         m * m
     }
-    // Armv6-M: three 32-bit products of the 16-bit halves.
     #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
     {
-        let (h, l) = ((m >> 16) as u32, (m & 0xFFFF) as u32);
-        (u64::from(h * h) << 32) + (u64::from(h * l) << 17) + u64::from(l * l)
+        square_halves(x)
     }
+}
+
+/// [`square`] on Armv6-M: three 32-bit products of the 16-bit halves of `|x|`.
+#[inline(always)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+fn square_halves(x: i32) -> u64 {
+    let m = x.unsigned_abs();
+    let (h, l) = (m >> 16, m & 0xFFFF);
+    (u64::from(h * h) << 32) + (u64::from(h * l) << 17) + u64::from(l * l)
 }
 
 /// `p·w` exactly (`p < 2⁴⁸`, `w ≤ 2¹⁵`: below 2⁶³).
@@ -508,17 +518,26 @@ fn mul_u64_u16(p: u64, w: u16) -> u64 {
     {
         p * u64::from(w)
     }
-    // Armv6-M: three 32-bit products of the 16-bit pieces of `p`.
     #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
     {
-        let w = u32::from(w);
-        let (a, b, c) = (
-            (p >> 32) as u32,
-            ((p >> 16) & 0xFFFF) as u32,
-            (p & 0xFFFF) as u32,
-        );
-        (u64::from(a * w) << 32) + (u64::from(b * w) << 16) + u64::from(c * w)
+        mul_u64_u16_pieces(p, w)
     }
+}
+
+/// [`mul_u64_u16`] on Armv6-M: three 32-bit products of the 16-bit pieces of `p`.
+#[inline(always)]
+#[cfg_attr(
+    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
+    allow(dead_code)
+)]
+fn mul_u64_u16_pieces(p: u64, w: u16) -> u64 {
+    let w = u32::from(w);
+    let (a, b, c) = (
+        (p >> 32) as u32,
+        ((p >> 16) & 0xFFFF) as u32,
+        (p & 0xFFFF) as u32,
+    );
+    (u64::from(a * w) << 32) + (u64::from(b * w) << 16) + u64::from(c * w)
 }
 
 /// Indices `0..n` (a power of two) in bit-reversed order, from a start, one step at a time:
@@ -722,20 +741,7 @@ mod tests {
     #[test]
     fn the_armv6m_forms_of_the_wide_products_are_exact() {
         // The forms `square` and `mul_u64_u16` take on Armv6-M, against u64/u128 arithmetic.
-        let square_halves = |x: i32| {
-            let m = u64::from(x.unsigned_abs());
-            let (h, l) = ((m >> 16) as u32, (m & 0xFFFF) as u32);
-            (u64::from(h * h) << 32) + (u64::from(h * l) << 17) + u64::from(l * l)
-        };
-        let mul_pieces = |p: u64, w: u16| {
-            let w = u32::from(w);
-            let (a, b, c) = (
-                (p >> 32) as u32,
-                ((p >> 16) & 0xFFFF) as u32,
-                (p & 0xFFFF) as u32,
-            );
-            (u64::from(a * w) << 32) + (u64::from(b * w) << 16) + u64::from(c * w)
-        };
+        let (square_halves, mul_pieces) = (square_halves, mul_u64_u16_pieces);
         let mut seed = 0x9E37_79B9_7F4A_7C15u64;
         let mut next = || {
             seed ^= seed << 13;
