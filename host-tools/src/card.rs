@@ -231,6 +231,12 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
     if let Some(g) = num(o, &["gap_weight"]).filter(|&g| g > 0.0) {
         extras.push(format!("lip-gap loss weight {g} (`--gap-weight {g}`)"));
     }
+    if let Some(x) = num(o, &["open_penalty"]).filter(|&x| x > 0.0) {
+        extras.push(format!(
+            "gap errors that open the lips wider weigh {} × (`--open-penalty {x}`)",
+            1.0 + x
+        ));
+    }
     if !extras.is_empty() {
         let _ = writeln!(t, "- {}.", extras.join("; "));
     }

@@ -56,6 +56,11 @@ enum Command {
         /// PCA parameters, as the paper).
         #[arg(long, default_value_t = 0.0)]
         gap_weight: f64,
+        /// Gap errors that leave the lips more open than the face's count 1 + this times in
+        /// the gap term (0: symmetric; needs --gap-weight): under doubt, closed rather than
+        /// half open.
+        #[arg(long, default_value_t = 0.0)]
+        open_penalty: f64,
         /// Spectral augmentation: stretch the mel axis of each training window by a factor
         /// drawn from 1 ± this (0.1: ±10 %; vocal-tract-length perturbation).
         #[arg(long, default_value_t = 0.0)]
@@ -612,6 +617,7 @@ wrote {}",
             val_samples,
             device,
             gap_weight,
+            open_penalty,
             freq_warp,
             freq_masks,
             time_masks,
@@ -632,6 +638,8 @@ wrote {}",
             opts.val_samples = val_samples;
             opts.device = device;
             opts.gap_weight = gap_weight;
+            // `train` refuses a penalty without a gap weight, or past 100, with a message.
+            opts.open_penalty = open_penalty;
             if !(0.0..=16.0).contains(&quant_noise) {
                 return Err(format!(
                     "--quant-noise {quant_noise}: use 0 (none) up to 16 int8 steps"

@@ -1,7 +1,7 @@
 //! `speechface eval-speech` on the bundled real clips (14 in `realspeech/`, CMU ARCTIC a0007 and
 //! a0009) with the shipped models.
 //!
-//! The audio-only models' figures (2026-12-18) are from the same benchmark with
+//! The audio-only models' figures (2026-12-18, session 12) are from the same benchmark with
 //! `SF_AUDIO_MODEL=tiny-audio.sfm` and `tiny-audio-live.sfm`.
 //!
 //! The pinned figures are those the project's real-speech benchmark
@@ -81,12 +81,13 @@ fn audio_only_and_multimodal_figures_are_the_benchmarks() {
         }
     }
     // The benchmark's figures (k of n as it prints them; for tiny-audio.sfm as shipped
-    // 2026-12-18, varied-text corpus, `--gap-weight 4`).
+    // 2026-12-18, session 12: varied-text corpus with 48 espeak-ng voices and speed copies,
+    // `--gap-weight 4 --open-penalty 10`).
     let p = &audio.pooled;
-    assert_eq!(value(p.pbm_closed.value), 21.0 / 56.0);
-    assert_eq!(value(p.pauses_closed.value), 29.0 / 31.0);
-    assert_eq!(value(p.class_agreement.value), 152.0 / 278.0);
-    assert!((value(p.auc.value) - 0.88).abs() < 0.005);
+    assert_eq!(value(p.pbm_closed.value), 28.0 / 56.0);
+    assert_eq!(value(p.pauses_closed.value), 31.0 / 31.0);
+    assert_eq!(value(p.class_agreement.value), 143.0 / 278.0);
+    assert!((value(p.auc.value) - 0.87).abs() < 0.005);
     assert_eq!(audio.best_lag_median_ms, Some(0.0));
     assert_eq!(audio.lookahead_ms, 127.5);
     // tiny-multimodal.sfm as shipped 2026-12-18 (varied-text corpus, lips closed at rest).
@@ -114,14 +115,15 @@ fn the_live_model_waits_at_most_60_ms_and_gives_the_benchmarks_figures() {
     assert!(!live.reads_phones);
     assert_eq!(live.lookahead_ms, 57.5);
     assert_eq!(counts(&live.pooled), [56, 31, 278]);
-    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18 (the int8 model trained with
+    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18, session 12 (the int8 model
+    // trained on the corpus with espeak-ng voices, --gap-weight 4 --open-penalty 10
     // --quant-noise 16).
     let p = &live.pooled;
-    assert_eq!(value(p.pbm_closed.value), 22.0 / 56.0);
-    assert_eq!(value(p.pauses_closed.value), 28.0 / 31.0);
-    assert_eq!(value(p.class_agreement.value), 160.0 / 278.0);
-    assert!((value(p.auc.value) - 0.88).abs() < 0.005);
-    assert_eq!(live.best_lag_median_ms, Some(-10.0));
+    assert_eq!(value(p.pbm_closed.value), 34.0 / 56.0);
+    assert_eq!(value(p.pauses_closed.value), 30.0 / 31.0);
+    assert_eq!(value(p.class_agreement.value), 158.0 / 278.0);
+    assert!((value(p.auc.value) - 0.91).abs() < 0.005);
+    assert_eq!(live.best_lag_median_ms, Some(0.0));
 }
 
 #[test]

@@ -184,12 +184,36 @@ fn the_quick_study_runs_end_to_end() {
 }
 
 #[test]
-fn the_lip_gap_weight_changes_the_loss_and_is_recorded() {
+fn the_lip_gap_weight_and_its_open_penalty_change_the_loss_and_are_recorded() {
     let _turn = exclusive();
     let grid = fixtures::prepared_grid("gap");
     let prep = &grid.prep;
-    let (_, _, run) = trains_otherwise(prep, "gap", |o| o.gap_weight = 4.0);
+    let (_, gap, run) = trains_otherwise(prep, "gap", |o| o.gap_weight = 4.0);
     assert_eq!(run["options"]["gap_weight"], 4.0);
+    assert_eq!(run["options"]["open_penalty"], 0.0);
+    // The open penalty tilts the gap term: another loss than the gap weight's alone.
+    let (_, tilted, run) = trains_otherwise(prep, "open", |o| {
+        o.gap_weight = 4.0;
+        o.open_penalty = 3.0;
+    });
+    assert_eq!(run["options"]["open_penalty"], 3.0);
+    let losses = |s: &speechface_host::train::training::TrainSummary| -> Vec<f64> {
+        s.log.iter().map(|e| e.train_mse).collect()
+    };
+    assert_ne!(losses(&gap), losses(&tilted));
+    // A penalty without the gap term it weighs is refused, by name.
+    let mut o = opts(Arch::Speech, 1);
+    o.open_penalty = 3.0;
+    let e = train(prep, &tempdir("open-alone"), &o, false, false).unwrap_err();
+    assert!(e.to_string().contains("--gap-weight"), "{e}");
+    // Older run.json files, without the field, still read (as no penalty).
+    let mut old = run.clone();
+    old["options"]
+        .as_object_mut()
+        .unwrap()
+        .remove("open_penalty");
+    let info: speechface_host::train::training::RunInfo = serde_json::from_value(old).unwrap();
+    assert_eq!(info.options.open_penalty, 0.0);
 }
 
 /// Two 2-epoch speech trainings with one seed, the second with `change`: its losses are finite

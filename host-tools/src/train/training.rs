@@ -81,6 +81,12 @@ pub struct TrainOptions {
     /// 30's in shape space), so this weighs the errors that open or close the lips.
     #[serde(default)]
     pub gap_weight: f64,
+    /// Extra weight of the gap errors that leave the lips more open than the face's: such an
+    /// error counts `1 + open_penalty` times in the gap term (0: symmetric). Under doubt a
+    /// squared loss predicts the mean of closed and open, a half-open mouth; this tilts the
+    /// doubt towards closed. Needs `gap_weight` > 0.
+    #[serde(default)]
+    pub open_penalty: f64,
     /// Spectral augmentation of the training windows (none by default).
     #[serde(default)]
     pub spec_augment: SpecAugment,
@@ -107,6 +113,7 @@ impl TrainOptions {
             val_samples: None,
             device: DeviceChoice::Flex,
             gap_weight: 0.0,
+            open_penalty: 0.0,
             spec_augment: SpecAugment::default(),
             quant_noise: 0.0,
         }
@@ -351,6 +358,15 @@ pub fn train(
     )
     .map_err(|e| file_err(run_dir)(e.to_string()))?;
 
+    if !(0.0..=100.0).contains(&opts.open_penalty)
+        || (opts.open_penalty > 0.0 && opts.gap_weight <= 0.0)
+    {
+        return Err(TrainError::Config(format!(
+            "open penalty {}: use 0 up to 100, with a gap weight above 0 (--gap-weight W \
+             --open-penalty X): it weighs the gap term's errors",
+            opts.open_penalty
+        )));
+    }
     let mut train_samples = prepared.samples(Part::Train);
     let mut val_samples = prepared.samples(Part::Val);
     if val_samples.is_empty() {
@@ -430,6 +446,11 @@ pub fn train(
                 // [batch·Kv, k] × [k, 1]: each output frame's gap error.
                 let rows = chunk.len() * config.output / k;
                 let gap_err = err.reshape([rows, k]).matmul(g.clone());
+                if opts.open_penalty > 0.0 {
+                    // Positive errors: the predicted gap is wider than the face's.
+                    let wider = gap_err.clone().clamp_min(0.0).powi_scalar(2).mean();
+                    loss = loss + wider.mul_scalar(opts.gap_weight * opts.open_penalty);
+                }
                 loss = loss + gap_err.powi_scalar(2).mean().mul_scalar(opts.gap_weight);
             }
             let value: f32 = loss.clone().into_scalar();
