@@ -201,6 +201,21 @@ fn the_lip_gap_weight_and_its_open_penalty_change_the_loss_and_are_recorded() {
         s.log.iter().map(|e| e.train_mse).collect()
     };
     assert_ne!(losses(&gap), losses(&tilted));
+    // The penalty weighs only the errors towards open: +1 and −1 px give 1 + 3 × ½.
+    let device = DeviceChoice::Flex.device().unwrap();
+    let gap_loss = |errors: [f32; 2], penalty: f64| -> f32 {
+        let t = Tensor::<2>::from_data(TensorData::new(errors.to_vec(), [2, 1]), &device);
+        speechface_host::train::training::gap_loss(t, 1.0, penalty).into_scalar()
+    };
+    assert_eq!(
+        (gap_loss([1.0, -1.0], 0.0), gap_loss([1.0, -1.0], 3.0)),
+        (1.0, 2.5)
+    );
+    assert_eq!(
+        gap_loss([-1.0, -1.0], 3.0),
+        1.0,
+        "narrower than the face: no penalty"
+    );
     // A penalty without the gap term it weighs is refused, by name.
     let mut o = opts(Arch::Speech, 1);
     o.open_penalty = 3.0;

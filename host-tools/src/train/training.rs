@@ -120,6 +120,18 @@ impl TrainOptions {
     }
 }
 
+/// The lip-gap term of the loss from each output frame's gap error (predicted minus the face's,
+/// px in shape space; positive: the prediction is wider): `weight` × its mean square, plus
+/// `weight × open_penalty` × the mean square of its positive part.
+pub fn gap_loss(gap_err: Tensor<2>, weight: f64, open_penalty: f64) -> Tensor<1> {
+    let mut loss = gap_err.clone().powi_scalar(2).mean().mul_scalar(weight);
+    if open_penalty > 0.0 {
+        let wider = gap_err.clamp_min(0.0).powi_scalar(2).mean();
+        loss = loss + wider.mul_scalar(weight * open_penalty);
+    }
+    loss
+}
+
 /// `run.json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunInfo {
@@ -446,12 +458,7 @@ pub fn train(
                 // [batch·Kv, k] × [k, 1]: each output frame's gap error.
                 let rows = chunk.len() * config.output / k;
                 let gap_err = err.reshape([rows, k]).matmul(g.clone());
-                if opts.open_penalty > 0.0 {
-                    // Positive errors: the predicted gap is wider than the face's.
-                    let wider = gap_err.clone().clamp_min(0.0).powi_scalar(2).mean();
-                    loss = loss + wider.mul_scalar(opts.gap_weight * opts.open_penalty);
-                }
-                loss = loss + gap_err.powi_scalar(2).mean().mul_scalar(opts.gap_weight);
+                loss = loss + gap_loss(gap_err, opts.gap_weight, opts.open_penalty);
             }
             let value: f32 = loss.clone().into_scalar();
             let grads = GradientsParams::from_grads(loss.backward(), &net);
