@@ -39,6 +39,8 @@ import tempfile
 
 DIALECTS = ["en-us", "en-gb", "en-gb-x-rp", "en-gb-scotland", "en-gb-x-gbclan",
             "en-gb-x-gbcwmd", "en-029"]
+# "andy" and "annie" are not variant names of espeak-ng 1.51 (it has "Andy" and "Annie"): with
+# them it speaks with the dialect's own voice. Kept, so that the shipped models' recipe remakes.
 VARIANTS = ["m1", "m2", "m3", "m4", "m5", "m6", "m7", "f1", "f2", "f3", "f4", "f5",
             "klatt", "klatt2", "klatt3", "klatt4", "adam", "linda", "steph", "john", "paul",
             "robert", "andy", "annie"]
