@@ -14,6 +14,8 @@
 #   riscv32imc-unknown-none-elf  RV32IMC (ESP32-C3's ISA)  virt  scalar kernels, integer front-end
 # Needs qemu-system-arm, qemu-system-riscv32 (Debian qemu-system-misc), defmt-print, GNU size and
 # the five rustup targets (.ci/check installs them).
+# The Armv7E-M ELF also runs on the AN500's Cortex-M7, and a build with `--features paper` runs the
+# paper-preset multimodal model there, its 4.7 MB read from the board's external RAM.
 # Usage: firmware-example/check.sh [OUT_DIR] [TARGET…]   (OUT_DIR keeps the logs; default: a
 # temp folder; TARGETs: default all five)
 set -euo pipefail
@@ -120,6 +122,46 @@ if [[ " ${targets[*]} " == *" thumbv7em-none-eabihf "* ]]; then
     targets+=(cortex-m7)
 fi
 
+# The paper-preset multimodal model on the M7: its 4.7 MB stand-in (seeded weights, written by the
+# tests crate) in the AN500's external RAM by QEMU's loader, read there in place (src/paper.rs):
+# the same log as the host's, its count and RAM against budgets-cores.txt's `cortex-m7-paper` lines.
+# Built last: it replaces the Armv7E-M ELF.
+paper=
+if [[ " ${targets[*]} " == *" thumbv7em-none-eabihf "* ]]; then
+    echo
+    echo "== the paper-preset multimodal model on the Cortex-M7 (mps2-an500), read from external RAM"
+    pp="$out/cortex-m7-paper"
+    mkdir -p "$pp"
+    (cd "$root" && cargo run --quiet --locked -p speechface-tests --example firmware_paper -- "$pp/model.bin" "$pp/host.txt")
+    (cd "$here" && cargo build --release --locked --quiet --target thumbv7em-none-eabihf --features paper)
+    elf="$target_dir/thumbv7em-none-eabihf/release/speechface-firmware"
+    (cd "$here" && BOARD=an500 ICOUNT=1 LOAD="$pp/model.bin@0x60000000" timeout 900 ./qemu-run.sh "$elf") > "$pp/qemu-full.txt"
+    grep -v '^measure: ' "$pp/qemu-full.txt" > "$pp/qemu.txt" || true
+    for ref in "host runtime:$pp/host.txt" "committed snapshot:$here/expected/qemu-paper.txt"; do
+        if diff -u "${ref#*:}" "$pp/qemu.txt" > "$pp/diff.txt"; then
+            echo "ok   paper-preset log on the M7 = ${ref%%:*} ($(wc -l < "$pp/qemu.txt") lines)"
+        else
+            echo "FAIL the paper-preset log differs from the ${ref%%:*}:"; head -20 "$pp/diff.txt"; status=1
+        fi
+    done
+    paper=$(sed -n 's/^measure: paper animator \([0-9]*\) instructions per video frame.*/\1/p' "$pp/qemu-full.txt")
+    stack=$(sed -n 's/^measure: stack high-water \([0-9]*\) B.*/\1/p' "$pp/qemu-full.txt")
+    if [ -z "$paper" ] || [ -z "$stack" ]; then
+        echo "FAIL no paper animator count or stack line in the log"; status=1; paper=
+    else
+        declare -A pgot=([animator]=$paper)
+        while read -r name size _; do
+            case $name in .data | .bss) pgot[ram]=$(( ${pgot[ram]:-$stack} + size )) ;; esac
+        done < <(size -A "$elf")
+        while read -r name limit; do
+            v=${pgot[$name]}
+            if [ "$v" -le "$limit" ]; then mark=ok; else mark=FAIL; status=1; fi
+            printf '%-8s %8d %8d %s\n' "$name" "$v" "$limit" "$mark"
+        done < <(awk '$1 == "cortex-m7-paper" { print $2, $3 }' "$here/budgets-cores.txt")
+    fi
+    grep '^measure: ' "$pp/qemu-full.txt" | sed 's/^/  /'
+fi
+
 # Real-time load: 25 video frames (100 MFSC frames) per second of audio; one cycle per
 # instruction (a lower bound: loads and multiplies take more on some of these cores).
 echo
@@ -144,4 +186,8 @@ for t in "${targets[@]}"; do
         $((live * 25 / 1000000)) $((live * 25 / 100000 % 10)) $((live * 25 / (mhz * 10000))) \
         "$mfsc" "$mfsc_fixed" $((mpm / 1000)) $((mpm % 1000))
 done
+if [ -n "$paper" ]; then
+    printf 'paper preset (multimodal) on the Cortex-M7, STM32H743 480 MHz: %d.%d M per second, %d%%\n' \
+        $((paper * 25 / 1000000)) $((paper * 25 / 100000 % 10)) $((paper * 25 / 4800000))
+fi
 exit $status

@@ -20,8 +20,12 @@ case $elf in
 esac
 # BOARD=an500: the Armv7E-M build on the AN500's Cortex-M7 instead (the same ELF runs there).
 [ "${BOARD:-}" = an500 ] && board=(-machine mps2-an500 -cpu cortex-m7)
+# LOAD=FILE@ADDR: QEMU's loader puts FILE's bytes at ADDR before the firmware starts (the `paper`
+# build reads its model from the AN500's external RAM at 0x60000000).
+loader=()
+[ -n "${LOAD:-}" ] && loader=(-device "loader,file=${LOAD%@*},addr=${LOAD##*@}")
 icount=()
 [ "${ICOUNT:-0}" = 1 ] && icount=(-icount shift=0)
 "$qemu" "${board[@]}" -nographic \
-    -semihosting-config enable=on,target=native "${icount[@]}" \
+    -semihosting-config enable=on,target=native "${icount[@]}" "${loader[@]}" \
     -kernel "$elf" | defmt-print -e "$elf" --log-format "{s}"

@@ -49,7 +49,11 @@ mod arm {
 
         /// Instructions from reading `start` to now (less than 2²⁴ ticks apart).
         pub fn since(&self, start: u32) -> u64 {
-            let end = self.now();
+            self.between(start, self.now())
+        }
+
+        /// Instructions from reading `start` to reading `end` (less than 2²⁴ ticks apart).
+        pub fn between(&self, start: u32, end: u32) -> u64 {
             u64::from(start.wrapping_sub(end) & 0x00FF_FFFF) * PER_TICK
         }
     }
@@ -75,7 +79,12 @@ mod riscv {
 
         /// Instructions from reading `start` to now (less than 2³² apart).
         pub fn since(&self, start: u32) -> u64 {
-            u64::from(self.now().wrapping_sub(start))
+            self.between(start, self.now())
+        }
+
+        /// Instructions from reading `start` to reading `end` (less than 2³² apart).
+        pub fn between(&self, start: u32, end: u32) -> u64 {
+            u64::from(end.wrapping_sub(start))
         }
     }
 }

@@ -5,89 +5,8 @@
 use speechface::mfsc::MfscConfig;
 use speechface::model::{Arch, MfscParams, Windows};
 use speechface_host::convert::{
-    Calibration, FConv, FDense, FloatNet, Meta, PipelineParts, Quant, convert,
+    Calibration, FloatNet, Layers, Meta, PipelineParts, Quant, convert,
 };
-
-struct Preset {
-    name: &'static str,
-    text: &'static [usize],
-    filters: [usize; 2],
-    speech: &'static [usize],
-}
-
-const PRESETS: [Preset; 2] = [
-    Preset {
-        name: "tiny",
-        text: &[128, 128],
-        filters: [16, 32],
-        speech: &[128, 128],
-    },
-    Preset {
-        name: "paper",
-        text: &[1024, 1024, 1024],
-        filters: [64, 128],
-        speech: &[1024, 1024],
-    },
-];
-
-fn dense(inputs: usize, outputs: usize) -> FDense {
-    FDense {
-        inputs,
-        outputs,
-        w: vec![0.01; inputs * outputs],
-        b: vec![0.0; outputs],
-    }
-}
-
-fn net(p: &Preset, arch: Arch, w: Windows, bands: usize, k: usize) -> FloatNet {
-    let mut text = Vec::new();
-    let mut d = 41 * usize::from(w.phones);
-    if arch.uses_phones() {
-        for &h in p.text {
-            text.push(dense(d, h));
-            d = h;
-        }
-    }
-    let (mut conv, mut speech) = (Vec::new(), Vec::new());
-    let mut fused = if arch.uses_phones() { d } else { 0 };
-    if arch.uses_audio() {
-        let c1 = FConv {
-            channels: usize::from(w.audio),
-            length: bands,
-            filters: p.filters[0],
-            kernel: 7,
-            pool: 4,
-            stride: 2,
-            w: vec![0.01; p.filters[0] * usize::from(w.audio) * 7],
-            b: vec![0.0; p.filters[0]],
-        };
-        let c2 = FConv {
-            channels: p.filters[0],
-            length: c1.pooled_len(),
-            filters: p.filters[1],
-            kernel: 5,
-            pool: 2,
-            stride: 2,
-            w: vec![0.01; p.filters[1] * p.filters[0] * 5],
-            b: vec![0.0; p.filters[1]],
-        };
-        let mut d = c2.pooled_len() * p.filters[1];
-        conv = vec![c1, c2];
-        for &h in p.speech {
-            speech.push(dense(d, h));
-            d = h;
-        }
-        fused += d;
-    }
-    FloatNet {
-        arch,
-        preset: p.name.into(),
-        text,
-        conv,
-        speech,
-        output: dense(fused, k * usize::from(w.output)),
-    }
-}
 
 fn main() {
     let settings = [
@@ -106,7 +25,7 @@ fn main() {
         "| preset | setting | model | int8 file (flash) | workspace | animator state | RAM total |"
     );
     println!("|---|---|---|---|---|---|---|");
-    for p in &PRESETS {
+    for layers in [Layers::TINY, Layers::PAPER] {
         for (label, config, windows) in settings {
             let mfsc = MfscParams::from(config);
             let k = 18;
@@ -116,7 +35,7 @@ fn main() {
                 vec![0.5f32; usize::from(windows.audio) * 40],
             )];
             for arch in [Arch::Multimodal, Arch::Speech, Arch::Text] {
-                let n = net(p, arch, windows, 40, k);
+                let n = FloatNet::placeholder(&layers, arch, windows, 40, k, None);
                 let c = convert(
                     &n,
                     &parts,
@@ -131,7 +50,7 @@ fn main() {
                 let r = &c.report;
                 println!(
                     "| {} | {label} | {} | {} B | {} B | {} B | {} B |",
-                    p.name,
+                    layers.name,
                     arch.name(),
                     r.file_bytes,
                     r.workspace_bytes,

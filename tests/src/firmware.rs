@@ -186,6 +186,87 @@ pub fn expected_log(front_end: FrontEnd) -> String {
     s
 }
 
+/// Where the paper-preset run on the Cortex-M7 finds its model (the firmware's `paper` feature):
+/// the AN500's 16 MiB of external RAM (QEMU's `mps.ram`), filled by QEMU's loader (`-device
+/// loader,file=BLOB,addr=0x60000000`) with [`paper_blob`].
+pub const MODEL_AT: u32 = 0x6000_0000;
+
+/// The paper-preset multimodal model the M7 run animates with: the paper's layer sizes (text 3 ×
+/// 1024; 64 and 128 filters; speech 2 × 1024), its GRID windows (28 audio frames, 11 phone
+/// frames, 5 output frames), 18 PCA parameters, int8, with seeded stand-in weights
+/// ([`FloatNet::placeholder`](speechface_host::convert::FloatNet::placeholder)): 4.7 MB, the
+/// same bytes on every machine. Trained weights would cost the same instructions; no trained
+/// paper-preset model is shipped.
+pub fn paper_model() -> Vec<u8> {
+    use speechface::model::{Arch, MfscParams, Windows};
+    use speechface_host::convert::{
+        Calibration, FloatNet, Layers, Meta, PipelineParts, Quant, convert,
+    };
+    let windows = Windows::centred(28, 11, 5, 4);
+    let k = 18;
+    let mfsc = MfscParams::from(MfscConfig::grid(16_000));
+    let parts = PipelineParts::placeholder(mfsc, windows, k as u16);
+    let net = FloatNet::placeholder(&Layers::PAPER, Arch::Multimodal, windows, 40, k, Some(1));
+    // Calibration windows: phones and z-scores from the same kind of generator.
+    let mut state = 7u32;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        state
+    };
+    let calibration: Vec<(Vec<u8>, Vec<f32>)> = (0..32)
+        .map(|_| {
+            let phones = (0..windows.phones).map(|_| (next() % 41) as u8).collect();
+            let audio = (0..usize::from(windows.audio) * 40)
+                .map(|_| (next() >> 8) as f32 / (1 << 22) as f32 - 2.0)
+                .collect();
+            (phones, audio)
+        })
+        .collect();
+    convert(
+        &net,
+        &parts,
+        Quant::Int8,
+        Some(&Calibration::Windows(&calibration)),
+        &Meta {
+            name: "paper-preset stand-in (seeded weights)".into(),
+            provenance: "tests/src/firmware.rs paper_model: FloatNet::placeholder(PAPER, seed 1)"
+                .into(),
+        },
+    )
+    .expect("the paper-preset stand-in converts")
+    .bytes
+}
+
+/// What QEMU's loader puts at [`MODEL_AT`]: the model's length (`u32`, little-endian), then the model.
+pub fn paper_blob(model: &[u8]) -> Vec<u8> {
+    let len = u32::try_from(model.len()).expect("a model under 4 GiB");
+    let mut blob = len.to_le_bytes().to_vec();
+    blob.extend_from_slice(model);
+    blob
+}
+
+/// The log the firmware built with `--features paper` must print for `bytes` (the
+/// [`paper_model`]), with the `f32` front-end.
+pub fn paper_expected_log(bytes: &[u8]) -> String {
+    let model = Model::from_bytes(bytes).unwrap();
+    let mut s = String::new();
+    writeln!(
+        s,
+        "paper-preset model \"{}\" ({}, {}), {} bytes, read in place from external RAM at {:#x}",
+        model.name(),
+        model.arch().name(),
+        precision(&model),
+        bytes.len(),
+        MODEL_AT
+    )
+    .unwrap();
+    writeln!(s, "animator front-end: f32").unwrap();
+    animation_log(&mut s, &model, &clip(), FrontEnd::F32);
+    s
+}
+
 /// The integer front-end's frames of the clip (`speechface::mfsc::MfscFixed`, GRID setting).
 pub fn fixed_mfsc(audio: &speechface_host::wav::Audio) -> Vec<Vec<f32>> {
     let speechface_host::wav::Pcm::I16(samples) = &audio.pcm else {

@@ -5,7 +5,8 @@
 //! speechface-tests --test firmware_snapshot`.
 
 use speechface_tests::firmware::{
-    FrontEnd, MODELS, events_c_source, events_source, expected_log, root,
+    FrontEnd, MODEL_AT, MODELS, events_c_source, events_source, expected_log, paper_blob,
+    paper_expected_log, paper_model, root,
 };
 use speechface_tests::{check_file, data};
 
@@ -61,6 +62,37 @@ fn the_expected_firmware_log_is_what_the_host_runtime_computes() {
         2
     );
     assert!(log.contains("\nlive model \"tiny audio-only live"), "{log}");
+}
+
+#[test]
+fn the_paper_preset_run_on_the_m7_expects_the_host_s_log_of_a_paper_size_model() {
+    let model = paper_model();
+    let m = speechface::model::Model::from_bytes(&model).unwrap();
+    // The paper's sizes: 5 034 496 MACs per video frame, 4.7 MB at int8.
+    assert_eq!(m.arch(), speechface::model::Arch::Multimodal);
+    assert_eq!(speechface::network::macs(&m), 5_034_496);
+    assert!(
+        (4_500_000..5_000_000).contains(&model.len()),
+        "{}",
+        model.len()
+    );
+    // The same bytes every time (the firmware's log is compared with a snapshot of them).
+    assert!(paper_model() == model);
+    let blob = paper_blob(&model);
+    assert_eq!(blob[..4], (model.len() as u32).to_le_bytes());
+    assert!(blob[4..] == model[..]);
+    let log = paper_expected_log(&model);
+    assert!(log.starts_with(&format!(
+        "paper-preset model \"{}\" (multimodal, int8), {} bytes, read in place from external RAM at {MODEL_AT:#x}\n",
+        m.name(),
+        model.len()
+    )));
+    assert_eq!(log.lines().filter(|l| l.starts_with("frame ")).count(), 78);
+    check_file(
+        &root().join("firmware-example/expected/qemu-paper.txt"),
+        &log,
+        "the expected log of the paper-preset run on the M7",
+    );
 }
 
 #[test]

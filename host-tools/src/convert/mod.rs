@@ -107,6 +107,37 @@ impl FConv {
     }
 }
 
+/// Layer widths of a stand-in network ([`FloatNet::placeholder`]): the two presets' shapes
+/// (convolutions of 7 then 5 taps, pooled 4/2 then 2/2), sized here.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layers {
+    /// Size preset name.
+    pub name: &'static str,
+    /// Hidden widths of the text branch.
+    pub text: &'static [usize],
+    /// Filters of the two convolution stages.
+    pub filters: [usize; 2],
+    /// Hidden widths of the speech branch after the convolutions.
+    pub speech: &'static [usize],
+}
+
+impl Layers {
+    /// The tiny preset: text 2 × 128; 16 and 32 filters; speech 2 × 128.
+    pub const TINY: Layers = Layers {
+        name: "tiny",
+        text: &[128, 128],
+        filters: [16, 32],
+        speech: &[128, 128],
+    };
+    /// The paper's sizes: text 3 × 1024; 64 and 128 filters; speech 2 × 1024.
+    pub const PAPER: Layers = Layers {
+        name: "paper",
+        text: &[1024, 1024, 1024],
+        filters: [64, 128],
+        speech: &[1024, 1024],
+    };
+}
+
 /// A trained network, framework-neutral. The output layer predicts PCA parameters in pixels
 /// (any training-time target scale folded in).
 #[derive(Debug, Clone, PartialEq)]
@@ -600,6 +631,119 @@ pub struct PipelineParts {
     shape_mean: Vec<u8>,
     basis: Vec<u8>,
     phones: String,
+}
+
+impl FloatNet {
+    /// A stand-in network of `layers` for `arch`, `windows` and `bands` MFSC bands, predicting
+    /// `k` PCA parameters per output frame, for benchmarks and device runs that need a model of
+    /// a size, not a trained one (sizes and instruction counts do not depend on the values):
+    /// with `seed`, weights uniform in `±√(3 / fan-in)` (unit gain) and biases in `±0.1` from a
+    /// seeded generator, the same on every machine; without, every weight 0.01 and every bias 0.
+    pub fn placeholder(
+        layers: &Layers,
+        arch: Arch,
+        windows: Windows,
+        bands: usize,
+        k: usize,
+        seed: Option<u64>,
+    ) -> FloatNet {
+        let mut fill = Fill {
+            state: seed.unwrap_or(0),
+            seeded: seed.is_some(),
+        };
+        let mut text = Vec::new();
+        let mut width = PHONE_COUNT * usize::from(windows.phones);
+        if arch.uses_phones() {
+            for &h in layers.text {
+                text.push(fill.dense(width, h));
+                width = h;
+            }
+        }
+        let mut fused = if arch.uses_phones() { width } else { 0 };
+        let (mut conv, mut speech) = (Vec::new(), Vec::new());
+        if arch.uses_audio() {
+            let channels = usize::from(windows.audio);
+            let mut c1 = FConv {
+                channels,
+                length: bands,
+                filters: layers.filters[0],
+                kernel: 7,
+                pool: 4,
+                stride: 2,
+                w: Vec::new(),
+                b: Vec::new(),
+            };
+            let mut c2 = FConv {
+                channels: layers.filters[0],
+                length: c1.pooled_len(),
+                filters: layers.filters[1],
+                kernel: 5,
+                pool: 2,
+                stride: 2,
+                w: Vec::new(),
+                b: Vec::new(),
+            };
+            for c in [&mut c1, &mut c2] {
+                let fan_in = c.channels * c.kernel;
+                c.w = fill.values(c.filters * fan_in, fan_in, false);
+                c.b = fill.values(c.filters, fan_in, true);
+            }
+            let mut width = c2.pooled_len() * c2.filters;
+            conv = vec![c1, c2];
+            for &h in layers.speech {
+                speech.push(fill.dense(width, h));
+                width = h;
+            }
+            fused += width;
+        }
+        FloatNet {
+            arch,
+            preset: layers.name.into(),
+            text,
+            conv,
+            output: fill.dense(fused, k * usize::from(windows.output)),
+            speech,
+        }
+    }
+}
+
+/// The values of [`FloatNet::placeholder`]: a 64-bit LCG (Knuth's MMIX constants), or constants.
+struct Fill {
+    state: u64,
+    seeded: bool,
+}
+
+impl Fill {
+    /// The generator's top 24 bits as a value in `[-1, 1)`.
+    fn unit(&mut self) -> f32 {
+        self.state = self
+            .state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.state >> 40) as f32 / (1u32 << 23) as f32 - 1.0
+    }
+
+    /// `n` weights (or biases) of a layer with `fan_in` inputs.
+    fn values(&mut self, n: usize, fan_in: usize, bias: bool) -> Vec<f32> {
+        if !self.seeded {
+            return vec![if bias { 0.0 } else { 0.01 }; n];
+        }
+        let scale = if bias {
+            0.1
+        } else {
+            (3.0 / fan_in.max(1) as f32).sqrt()
+        };
+        (0..n).map(|_| self.unit() * scale).collect()
+    }
+
+    fn dense(&mut self, inputs: usize, outputs: usize) -> FDense {
+        FDense {
+            inputs,
+            outputs,
+            w: self.values(inputs * outputs, inputs, false),
+            b: self.values(outputs, inputs, true),
+        }
+    }
 }
 
 impl PipelineParts {
@@ -1105,8 +1249,39 @@ pub fn import(input: &std::path::Path, bands: usize) -> Result<(FloatNet, String
 
 #[cfg(test)]
 mod tests {
-    use super::portable;
+    use super::{FloatNet, Layers, portable};
+    use speechface::model::{Arch, Windows};
     use std::path::Path;
+
+    #[test]
+    fn a_placeholder_network_has_its_preset_s_shapes_and_seeded_values_in_their_bounds() {
+        let w = Windows::centred(28, 11, 5, 4);
+        let n = FloatNet::placeholder(&Layers::PAPER, Arch::Multimodal, w, 40, 18, Some(1));
+        let widths: Vec<(usize, usize)> = n.text.iter().map(|d| (d.inputs, d.outputs)).collect();
+        assert_eq!(widths, [(41 * 11, 1024), (1024, 1024), (1024, 1024)]);
+        assert_eq!((n.conv[0].channels, n.conv[0].filters), (28, 64));
+        assert_eq!((n.conv[1].channels, n.conv[1].filters), (64, 128));
+        // 40 bands: 34 after 7 taps, 16 after pooling 4/2; 12 after 5 taps, 6 after 2/2.
+        assert_eq!(n.speech[0].inputs, 6 * 128);
+        assert_eq!((n.output.inputs, n.output.outputs), (2048, 18 * 5));
+        for d in n.text.iter().chain(&n.speech).chain([&n.output]) {
+            let bound = (3.0 / d.inputs as f32).sqrt();
+            assert!(d.w.iter().all(|v| v.abs() <= bound), "{bound}");
+            assert!(d.b.iter().all(|v| v.abs() <= 0.1));
+            // Not a constant: the generator moves.
+            assert!(d.w.iter().any(|v| *v != d.w[0]));
+        }
+        // The same seed gives the same network, another seed another one.
+        let again = FloatNet::placeholder(&Layers::PAPER, Arch::Multimodal, w, 40, 18, Some(1));
+        assert!(again == n);
+        let other = FloatNet::placeholder(&Layers::PAPER, Arch::Multimodal, w, 40, 18, Some(2));
+        assert!(other != n);
+        // Without a seed: the constants of the size table, and no text branch for audio only.
+        let sizes = FloatNet::placeholder(&Layers::TINY, Arch::Speech, w, 40, 18, None);
+        assert!(sizes.text.is_empty());
+        assert!(sizes.speech.iter().all(|d| d.w.iter().all(|&v| v == 0.01)));
+        assert!(sizes.speech.iter().all(|d| d.b.iter().all(|&v| v == 0.0)));
+    }
 
     #[test]
     fn provenance_paths_name_no_machine() {
