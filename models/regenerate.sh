@@ -60,7 +60,7 @@ ship() {
     local run="$V/run-${name#tiny-}"
     "$B" train "$prep" "$@" --out "$run"
     "$B" eval "$prep" --run "$run" --out "$V/$name-eval"
-    # shellcheck disable=SC2086 # $quant is empty or one option and its value
+    # shellcheck disable=SC2086 # $quant is empty or options (and their values)
     "$B" convert "$run" --pipeline "$prep" --out "models/$name.sfm" $quant \
         --name "$label, varied-text synthetic corpus, 16 kHz" --report "$WORK/$name-convert.json"
     "$B" parity "models/$name.sfm" --reference "$run" --data "$prep" \
@@ -83,11 +83,13 @@ ship tiny-multimodal "$V/prepared-mm" "tiny multimodal" "--windows 28,11,5" "" "
 # wider than the face (`--open-penalty 10`): with the extra voices, this is what closes real
 # bilabials (docs/training.md). f32: at int8 this saturated network passes the 0.5 px parity
 # bound on some frames.
-ship tiny-audio "$V/prepared" "tiny audio-only" "--windows 28,11,1 ${HELD[*]}" "--quant f32" "$VOICED" \
+# Both audio models carry their training speech's long-term spectrum (`convert --colour`): the
+# animator moves a real channel's colour towards it (speechface::colour; docs/training.md).
+ship tiny-audio "$V/prepared" "tiny audio-only" "--windows 28,11,1 ${HELD[*]}" "--quant f32 --colour" "$VOICED" \
     -- "${TRAIN[@]}" --gap-weight 4 --open-penalty 10
 # int8-aware noise keeps the live one within the bound at int8.
 ship tiny-audio-live "$V/prepared-live" "tiny audio-only live (57.5 ms lookahead)" \
-    "--windows 28,11,1 --lookahead-ms 60 ${HELD[*]}" "" "$VOICED" -- "${TRAIN[@]}" --gap-weight 4 \
+    "--windows 28,11,1 --lookahead-ms 60 ${HELD[*]}" "--colour" "$VOICED" -- "${TRAIN[@]}" --gap-weight 4 \
     --open-penalty 10 --quant-noise 16
 # The firmware example's signed copies (firmware-example/signed/sign.sh does the same).
 for name in tiny-multimodal tiny-audio-live; do

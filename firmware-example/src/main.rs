@@ -68,7 +68,7 @@ type Anim<'m, 'w> = Animator<'m, 'w, FFT, Front>;
 const CHUNK: usize = 160;
 /// Counts per PWM period of the servo channels.
 const PWM_MAX: u16 = 20_000;
-/// Animator workspace, `u32` words (the tiny multimodal model needs 2 517, the live one 1 724;
+/// Animator workspace, `u32` words (the tiny multimodal model needs 2 517, the live one 1 772;
 /// the paper preset 4 887).
 const WORKSPACE_WORDS: usize = if cfg!(feature = "paper") {
     5_120

@@ -186,6 +186,12 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         "| output | {} PCA parameters → 36 landmarks in a {} px frame |",
         d.components, b.shape.frame_px
     );
+    if m.colour_reference().is_some() {
+        let _ = writeln!(
+            t,
+            "| colour | the training speech's long-term spectrum (format version 3): the animator moves the input's colour towards it as it streams (`speechface::colour`, `convert --colour`) |"
+        );
+    }
     let _ = writeln!(
         t,
         "| phones | {} |\n",

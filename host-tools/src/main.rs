@@ -145,6 +145,11 @@ enum Command {
         /// Name written into the model (default: the output file's stem).
         #[arg(long)]
         name: Option<String>,
+        /// Store the training speech's long-term spectrum in the model (format version 3), so
+        /// that the animator moves a microphone's or a line's colour towards it as it streams
+        /// (audio models; read from the prepared data, as calibration is).
+        #[arg(long)]
+        colour: bool,
         /// Also write the report as JSON here.
         #[arg(long)]
         report: Option<PathBuf>,
@@ -556,6 +561,7 @@ fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
             calibrate,
             calibration_frames,
             name,
+            colour,
             report,
         } => {
             use speechface_host::convert::{self, ConvertJob};
@@ -571,6 +577,7 @@ fn run(command: Command) -> Result<(), Box<dyn std::error::Error>> {
                 calibrate,
                 calibration_frames,
                 name,
+                colour,
             })?;
             std::fs::write(&out, &converted.bytes)
                 .map_err(|e| format!("{}: {e}", out.display()))?;

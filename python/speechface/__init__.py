@@ -180,17 +180,18 @@ def animate(model: Union[Model, PathLike], wav: PathLike,
 
 def convert(input: PathLike, pipeline: PathLike, out: Optional[PathLike] = None, *,
             quant: str = "int8", calibrate: Optional[PathLike] = None,
-            calibration_frames: int = 4000, name: Optional[str] = None):
+            calibration_frames: int = 4000, name: Optional[str] = None, colour: bool = False):
     """Converts a network — an ONNX file exported from PyTorch (``torch.onnx.export``) or Keras
     (tf2onnx), or a ``speechface train`` run folder in builds with training — and the pipeline
     it was trained with (``pipeline.json`` or its prepared folder) into a model file, as
     ``speechface convert`` does. int8 calibrates on prepared data (``calibrate``, default the
-    pipeline's folder). Returns ``(model bytes, report dict)``; writes ``out`` when given."""
+    pipeline's folder); ``colour=True`` stores the training speech's long-term spectrum, as
+    ``--colour`` does. Returns ``(model bytes, report dict)``; writes ``out`` when given."""
     if name is None:
         name = os.path.splitext(os.path.basename(os.fspath(out)))[0] if out else "speechface model"
     data, report = _native.convert(os.fspath(input), os.fspath(pipeline), quant,
                                    None if calibrate is None else os.fspath(calibrate),
-                                   int(calibration_frames), name)
+                                   int(calibration_frames), name, bool(colour))
     if out is not None:
         with open(out, "wb") as f:
             f.write(data)

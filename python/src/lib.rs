@@ -305,7 +305,8 @@ fn animate(
 
 /// `speechface convert`: a run folder or ONNX file and its pipeline → (model bytes, report JSON).
 #[pyfunction]
-#[pyo3(signature = (input, pipeline, quant="int8", calibrate=None, calibration_frames=4000, name="speechface model"))]
+#[pyo3(signature = (input, pipeline, quant="int8", calibrate=None, calibration_frames=4000, name="speechface model", colour=false))]
+#[allow(clippy::too_many_arguments)]
 fn convert(
     py: Python<'_>,
     input: PathBuf,
@@ -314,6 +315,7 @@ fn convert(
     calibrate: Option<PathBuf>,
     calibration_frames: usize,
     name: &str,
+    colour: bool,
 ) -> PyResult<(Py<PyBytes>, String)> {
     use speechface_host::convert::{self, ConvertJob, Quant};
     let quant = match quant {
@@ -328,6 +330,7 @@ fn convert(
         calibrate,
         calibration_frames,
         name: name.to_owned(),
+        colour,
     };
     let done = py.allow_threads(|| convert::run(&job).map_err(|e| e.to_string()));
     let c = done.map_err(value_error)?;

@@ -28,6 +28,7 @@
 //! allocated.
 
 use crate::Error;
+use crate::colour::ColourNorm;
 use crate::landmarks::LANDMARK_COUNT;
 use crate::mfsc::{Frame as MfscFrame, FrontEnd, Mfsc, MfscFixed};
 use crate::model::{Model, Precision};
@@ -208,6 +209,8 @@ impl<'m, 'w> Core<'m, 'w> {
         let preds: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pred_words));
         let pca: &mut [f32] = bytemuck::cast_slice_mut(take(&mut ws, layout.pca_words));
         let scratch = take(&mut ws, layout.scratch_words);
+        let colour_estimate: &mut [f32] =
+            bytemuck::cast_slice_mut(take(&mut ws, layout.colour_words));
         let d = model.dims();
         let g = model.geometry();
         Ok(Core {
@@ -237,6 +240,7 @@ impl<'m, 'w> Core<'m, 'w> {
             current: Phone::SIL.index() as u8,
             queue: heapless::Deque::new(),
             last_start: 0.0,
+            colour: ColourNorm::of_model(model, colour_estimate),
         })
     }
 }
@@ -273,6 +277,9 @@ struct Core<'m, 'w> {
     current: u8,
     queue: heapless::Deque<(u64, u8), PHONE_QUEUE>,
     last_start: f64,
+    /// The model's colour normalisation ([`crate::colour`]), if it carries a reference (its
+    /// estimate in the workspace).
+    colour: Option<ColourNorm<'m, 'w>>,
 }
 
 fn take<'w>(ws: &mut &'w mut [u32], words: usize) -> &'w mut [u32] {
@@ -360,6 +367,8 @@ struct Layout {
     pred_words: usize,
     pca_words: usize,
     scratch_words: usize,
+    /// The colour normalisation's estimate: one `f32` per band, for models with a reference.
+    colour_words: usize,
 }
 
 impl Layout {
@@ -394,6 +403,11 @@ impl Layout {
             pred_words: kv * kv * k,
             pca_words: k,
             scratch_words: network::scratch_words(model),
+            colour_words: if model.colour_reference().is_some() {
+                d.bands
+            } else {
+                0
+            },
         }
     }
 
@@ -404,6 +418,7 @@ impl Layout {
             + self.pred_words
             + self.pca_words
             + self.scratch_words
+            + self.colour_words
     }
 }
 
@@ -587,6 +602,9 @@ impl<'m, 'w, const N: usize, F: FrontEnd> Animator<'m, 'w, N, F> {
         c.current = Phone::SIL.index() as u8;
         c.queue.clear();
         c.last_start = 0.0;
+        if let Some(colour) = &mut c.colour {
+            colour.reset();
+        }
     }
 
     /// Audio samples pushed since the start of the signal.
@@ -675,12 +693,18 @@ impl Core<'_, '_> {
             let mut z = [0f32; crate::mfsc::MAX_BANDS];
             let z = &mut z[..bands.min(crate::mfsc::MAX_BANDS)];
             z.copy_from_slice(&f.bands[..z.len()]);
+            if let Some(colour) = &mut self.colour {
+                colour.apply(z);
+            }
             model.normalise(z);
             if let Some(dst) = self.audio_i8.get_mut(row * bands..(row + 1) * bands) {
                 network::quantize_audio(model, z, dst);
             }
         } else if let Some(dst) = self.audio_f32.get_mut(row * bands..(row + 1) * bands) {
             dst.copy_from_slice(&f.bands[..bands.min(f.bands.len())]);
+            if let Some(colour) = &mut self.colour {
+                colour.apply(dst);
+            }
             model.normalise(dst);
         }
         self.audio_rows = f.index + 1;
@@ -885,8 +909,13 @@ mod tests {
         let d = *m.dims();
         let g = *m.geometry();
         let mut rows: Vec<Vec<f32>> = Vec::new();
+        let mut estimate = vec![0f32; m.dims().bands];
+        let mut colour = crate::colour::ColourNorm::of_model(m, &mut estimate);
         extract(&m.mfsc_config(), Samples::I16(audio), |f| {
             let mut z = f.bands.to_vec();
+            if let Some(c) = &mut colour {
+                c.apply(&mut z);
+            }
             m.normalise(&mut z);
             rows.push(z);
         })
@@ -1010,6 +1039,54 @@ mod tests {
         let e = Animator::<1024>::new_in(&mut slot, &m, &mut ws).map(|_| ());
         assert!(matches!(e, Err(Error::FftLenMismatch { .. })));
         assert!(slot.is_none());
+    }
+
+    /// `t`'s file with a colour reference (format version 3): a tilt across the bands.
+    fn with_colour(t: &TestModel) -> Vec<u8> {
+        let blob = t.blob();
+        let colour: Vec<u8> = (0..blob.mfsc.bands)
+            .flat_map(|b| (-3.0 - 0.2 * f32::from(b)).to_le_bytes())
+            .collect();
+        let extras = crate::model::Extras { colour: &colour };
+        let mut buf = vec![0u8; t.bytes().len() + colour.len() + 16];
+        let n = crate::model::encode_with(&blob, &extras, &mut buf).unwrap();
+        buf.truncate(n);
+        buf
+    }
+
+    #[test]
+    fn colour_normalisation_streams_as_its_definition_and_restarts_with_the_signal() {
+        let audio = clip(16_000 + 123, 1);
+        let ev = events();
+        for arch in [Arch::Speech, Arch::Multimodal] {
+            for int8 in [true, false] {
+                let t = TestModel::new(arch, int8, 21);
+                let bytes = with_colour(&t);
+                let m = Model::from_bytes(&bytes).unwrap();
+                assert!(m.colour_reference().is_some());
+                let want = batch(&m, &audio, &ev);
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                for chunk in [1, 160, 4000] {
+                    let got = stream(&m, &audio, &ev, chunk);
+                    assert_eq!(got.len(), want.len());
+                    for ((_, pca, _, _), w) in got.iter().zip(&want) {
+                        assert_eq!(bits(pca), bits(w), "{arch:?} int8 {int8} chunk {chunk}");
+                    }
+                }
+                // It changes what the network hears: not the plain model's frames.
+                let plain_bytes = t.bytes();
+                let plain = Model::from_bytes(&plain_bytes).unwrap();
+                let other = stream(&plain, &audio, &ev, 160);
+                assert!(other.iter().zip(&want).any(|(o, w)| bits(&o.1) != bits(w)));
+                // A second clip on the same animator starts from the reference again.
+                let req = Animator::<512>::requirements(&m);
+                let mut ws = vec![0u32; req.workspace_words];
+                let mut a = Animator::<512>::new(&m, &mut ws).unwrap();
+                let first = drive(&mut a, &audio, &ev, 160);
+                let second = drive(&mut a, &audio, &ev, 160);
+                assert_eq!(first, second);
+            }
+        }
     }
 
     #[test]

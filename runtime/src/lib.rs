@@ -77,6 +77,7 @@ struct ReadmeSnippets;
 
 pub mod animator;
 pub mod blendshapes;
+pub mod colour;
 mod crc;
 mod error;
 pub mod kernels;

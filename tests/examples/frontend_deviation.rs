@@ -7,6 +7,9 @@
 //! prints the RMS and the largest distance per landmark (px) and a bound on the relative change
 //! of a shape MSE `M` (px² per landmark) measured on the same utterances: `|√M' − √M| ≤ RMS`
 //! (Minkowski), so `|M'/M − 1| ≤ 2·RMS/√M + RMS²/M`.
+//!
+//! With `--against OTHER.sfm` after MODEL.sfm, both run the `f32` front-end and the deviation is
+//! MODEL's from OTHER's (e.g. a model with a colour reference against the same one without).
 
 use speechface::animator::Viewport;
 use speechface::phones::Phone;
@@ -19,6 +22,16 @@ fn main() {
         .expect("usage: MODEL.sfm (WAV… | --corpus DIR --speaker S)");
     let bytes = std::fs::read(model_path).unwrap_or_else(|e| panic!("{model_path}: {e}"));
     let model = speechface::model::Model::from_bytes(&bytes).expect("a speechface model");
+    let (other_bytes, rest) = match rest {
+        [flag, other, rest @ ..] if flag == "--against" => (
+            Some(std::fs::read(other).unwrap_or_else(|e| panic!("{other}: {e}"))),
+            rest,
+        ),
+        _ => (None, rest),
+    };
+    let other = other_bytes
+        .as_ref()
+        .map(|b| speechface::model::Model::from_bytes(b).expect("a speechface model"));
     // (audio file, phone events) of each utterance.
     let mut inputs: Vec<(std::path::PathBuf, Vec<(Phone, f64)>)> = Vec::new();
     if rest.first().map(String::as_str) == Some("--corpus") {
@@ -48,11 +61,13 @@ fn main() {
     let (mut sq, mut n, mut max) = (0f64, 0u64, 0f64);
     for (wav, ev) in &inputs {
         let audio = speechface_host::wav::read(wav).expect("a WAV file");
-        let run = |fe| {
-            animate_front(fe, &model, &audio, ev, Viewport::IDENTITY, 160, |_| {})
-                .expect("animates")
+        let run = |fe, m| {
+            animate_front(fe, m, &audio, ev, Viewport::IDENTITY, 160, |_| {}).expect("animates")
         };
-        let (a, b) = (run(FrontEnd::F32), run(FrontEnd::Fixed));
+        let (a, b) = match &other {
+            Some(o) => (run(FrontEnd::F32, &model), run(FrontEnd::F32, o)),
+            None => (run(FrontEnd::F32, &model), run(FrontEnd::Fixed, &model)),
+        };
         for (fa, fb) in a.iter().zip(&b) {
             for (p, q) in fa.landmarks.iter().zip(&fb.landmarks) {
                 let d2 = f64::from(p[0] - q[0]).powi(2) + f64::from(p[1] - q[1]).powi(2);

@@ -598,6 +598,17 @@ fn the_shipped_models_match_their_cards() {
         assert!(card.contains("all bounds met"));
         let req = speechface_host::runtime::requirements(&m).unwrap();
         assert!(card.contains(&format!("{:.1} ms", req.lookahead_ms)));
+        let ram = format!(
+            "| RAM | {} bytes of animator workspace + {} bytes of animator state",
+            req.workspace_bytes(),
+            req.state_bytes
+        );
+        assert!(card.contains(&ram), "{name}.md's RAM is not {ram}");
+        assert_eq!(
+            card.contains("| colour |"),
+            m.colour_reference().is_some(),
+            "{name}.md says whether it carries a colour reference"
+        );
     }
 }
 

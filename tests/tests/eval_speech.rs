@@ -1,8 +1,8 @@
 //! `speechface eval-speech` on the bundled real clips (14 in `realspeech/`, CMU ARCTIC a0007 and
 //! a0009) with the shipped models.
 //!
-//! The audio-only models' figures (2026-12-18, session 12) are from the same benchmark with
-//! `SF_AUDIO_MODEL=tiny-audio.sfm` and `tiny-audio-live.sfm`.
+//! The audio-only models' figures (2026-12-18, session 13: with their colour references) are
+//! from the same benchmark with `SF_AUDIO_MODEL=tiny-audio.sfm` and `tiny-audio-live.sfm`.
 //!
 //! The pinned figures are those the project's real-speech benchmark
 //! (`../shared/tools/lipsync_bench/bench.py --tools sf_audio,sf_mm`, `CLIPS_DIR=tests/data/realspeech`,
@@ -81,14 +81,15 @@ fn audio_only_and_multimodal_figures_are_the_benchmarks() {
         }
     }
     // The benchmark's figures (k of n as it prints them; for tiny-audio.sfm as shipped
-    // 2026-12-18, session 12: varied-text corpus with 48 espeak-ng voices and speed copies,
-    // `--gap-weight 4 --open-penalty 10`).
+    // 2026-12-18, session 13: varied-text corpus with 48 espeak-ng voices and speed copies,
+    // `--gap-weight 4 --open-penalty 10`, converted `--colour`; 28/56 and AUC 0.87, lag 0,
+    // without the colour reference).
     let p = &audio.pooled;
-    assert_eq!(value(p.pbm_closed.value), 28.0 / 56.0);
+    assert_eq!(value(p.pbm_closed.value), 31.0 / 56.0);
     assert_eq!(value(p.pauses_closed.value), 31.0 / 31.0);
     assert_eq!(value(p.class_agreement.value), 143.0 / 278.0);
-    assert!((value(p.auc.value) - 0.87).abs() < 0.005);
-    assert_eq!(audio.best_lag_median_ms, Some(0.0));
+    assert!((value(p.auc.value) - 0.85).abs() < 0.005);
+    assert_eq!(audio.best_lag_median_ms, Some(-20.0));
     assert_eq!(audio.lookahead_ms, 127.5);
     // tiny-multimodal.sfm as shipped 2026-12-18 (varied-text corpus, lips closed at rest).
     let p = &mm.pooled;
@@ -115,15 +116,15 @@ fn the_live_model_waits_at_most_60_ms_and_gives_the_benchmarks_figures() {
     assert!(!live.reads_phones);
     assert_eq!(live.lookahead_ms, 57.5);
     assert_eq!(counts(&live.pooled), [56, 31, 278]);
-    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18, session 12 (the int8 model
+    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18, session 13 (the int8 model
     // trained on the corpus with espeak-ng voices, --gap-weight 4 --open-penalty 10
-    // --quant-noise 16).
+    // --quant-noise 16, converted --colour; 34/56, AUC 0.91, lag 0 without the reference).
     let p = &live.pooled;
-    assert_eq!(value(p.pbm_closed.value), 34.0 / 56.0);
+    assert_eq!(value(p.pbm_closed.value), 35.0 / 56.0);
     assert_eq!(value(p.pauses_closed.value), 30.0 / 31.0);
     assert_eq!(value(p.class_agreement.value), 158.0 / 278.0);
-    assert!((value(p.auc.value) - 0.91).abs() < 0.005);
-    assert_eq!(live.best_lag_median_ms, Some(0.0));
+    assert!((value(p.auc.value) - 0.92).abs() < 0.005);
+    assert_eq!(live.best_lag_median_ms, Some(-20.0));
 }
 
 #[test]

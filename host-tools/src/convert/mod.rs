@@ -16,6 +16,7 @@
 
 #[cfg(feature = "train")]
 pub mod burn;
+pub mod colour;
 #[cfg(feature = "onnx")]
 pub mod onnx;
 mod unpack;
@@ -420,6 +421,8 @@ pub struct ConvertReport {
     pub lookahead_frames: u32,
     /// Lookahead, ms.
     pub lookahead_ms: f32,
+    /// Whether the model carries a colour reference ([`colour`]).
+    pub colour: bool,
 }
 
 impl std::fmt::Display for ConvertReport {
@@ -460,6 +463,12 @@ impl std::fmt::Display for ConvertReport {
             self.state_bytes,
             self.workspace_bytes + self.state_bytes
         )?;
+        if self.colour {
+            writeln!(
+                f,
+                "colour reference: the training speech's long-term spectrum (format version 3)"
+            )?;
+        }
         write!(
             f,
             "lookahead: {} video frames, {:.1} ms",
@@ -887,6 +896,9 @@ pub struct ConvertJob {
     pub calibration_frames: usize,
     /// Name written into the model.
     pub name: String,
+    /// Add the training speech's long-term spectrum as the model's colour reference
+    /// ([`colour`]; read from the prepared data, as calibration is).
+    pub colour: bool,
 }
 
 /// Imports, checks against the pipeline, calibrates (int8) and converts: the model file's bytes
@@ -896,25 +908,29 @@ pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
     let (net, provenance) = import(&job.input, usize::from(pipe.mfsc.bands))?;
     net.check(&pipe)?;
     let parts = PipelineParts::from_pipeline(&pipe)?;
-    let prepared = match job.quant {
-        Quant::F32 => None,
-        Quant::Int8 => {
-            let dir = job.calibrate.clone().unwrap_or_else(|| {
-                if job.pipeline.is_dir() {
-                    job.pipeline.clone()
-                } else {
-                    job.pipeline.parent().map(Into::into).unwrap_or_default()
-                }
-            });
-            Some(crate::prepare::Prepared::read(&dir).map_err(|e| {
-                format!("{e} (int8 calibration reads prepared data: pass `--calibrate PREPARED`)")
-            })?)
-        }
+    let prepared = if job.quant == Quant::Int8 || job.colour {
+        let dir = job.calibrate.clone().unwrap_or_else(|| {
+            if job.pipeline.is_dir() {
+                job.pipeline.clone()
+            } else {
+                job.pipeline.parent().map(Into::into).unwrap_or_default()
+            }
+        });
+        Some(crate::prepare::Prepared::read(&dir).map_err(|e| {
+            format!(
+                "{e} (int8 calibration and --colour read prepared data: pass `--calibrate PREPARED`)"
+            )
+        })?)
+    } else {
+        None
     };
-    let cal = prepared.as_ref().map(|p| Calibration::Prepared {
-        prepared: p,
-        frames: job.calibration_frames,
-    });
+    let cal = prepared
+        .as_ref()
+        .filter(|_| job.quant == Quant::Int8)
+        .map(|p| Calibration::Prepared {
+            prepared: p,
+            frames: job.calibration_frames,
+        });
     let meta = Meta {
         name: job.name.clone(),
         provenance: format!(
@@ -923,7 +939,13 @@ pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
             job.quant
         ),
     };
-    Ok(convert(&net, &parts, job.quant, cal.as_ref(), &meta)?)
+    let mut converted = convert(&net, &parts, job.quant, cal.as_ref(), &meta)?;
+    if let Some(p) = prepared.as_ref().filter(|_| job.colour) {
+        converted.bytes = colour::with_reference(&converted.bytes, &colour::reference(p)?)?;
+        converted.report.file_bytes = converted.bytes.len();
+        converted.report.colour = true;
+    }
+    Ok(converted)
 }
 
 /// Converts `net` into a model file.
@@ -1132,6 +1154,7 @@ pub fn convert(
             state_bytes: req.state_bytes,
             lookahead_frames: req.lookahead_frames,
             lookahead_ms: req.lookahead_ms,
+            colour: m.colour_reference().is_some(),
         }
     };
     Ok(Converted { bytes: buf, report })

@@ -343,3 +343,23 @@ impl<'a, W> Blob<'a, W> {
         }
     }
 }
+
+/// Format version 3's additions, encoded after the [`Blob`] in the same payload (a version 1 or
+/// 2 payload ends with the blob, and reads as [`Extras::NONE`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Extras<'a> {
+    /// The training speech's long-term spectrum, one little-endian `f32` per band (the mean log
+    /// energy of its speech frames, [`crate::colour`]), or empty: no colour normalisation.
+    #[serde(borrow)]
+    pub colour: &'a [u8],
+}
+
+impl Extras<'_> {
+    /// None of the additions: what a version 1 or 2 file holds.
+    pub const NONE: Extras<'static> = Extras { colour: &[] };
+
+    /// Whether there are none.
+    pub fn is_none(&self) -> bool {
+        self.colour.is_empty()
+    }
+}

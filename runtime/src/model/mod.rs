@@ -6,11 +6,11 @@
 //! | bytes | field |
 //! |---|---|
 //! | 0..4 | magic `SFMD` |
-//! | 4..6 | format version, `u16` little-endian: 2 ([`FORMAT_VERSION`]), or 1 for files whose windows are centred (read and written as before) |
+//! | 4..6 | format version, `u16` little-endian: 3 ([`FORMAT_VERSION`]) for files with [`Extras`] (a colour reference), else 2, or 1 for files whose windows are centred (read and written as before) |
 //! | 6..8 | flags, `u16` little-endian: bit 0 [`FLAG_SIGNED`]; the other bits zero |
 //! | 8..12 | payload length `n`, `u32` little-endian |
 //! | 12..16 | CRC-32 of the payload ([`crate::crc32`]), `u32` little-endian |
-//! | 16..16+n | payload: a postcard-encoded [`Blob`] (version 1: `Blob<WindowsV1>`) |
+//! | 16..16+n | payload: a postcard-encoded [`Blob`] (version 1: `Blob<WindowsV1>`), then in version 3 the postcard-encoded [`Extras`] |
 //! | 16+n..16+n+64 | signed files only: the Ed25519 signature of bytes `0..16+n` |
 //!
 //! # Signed models
@@ -57,8 +57,8 @@
 mod format;
 
 pub use format::{
-    Activation, Arch, Blob, Conv, Dense, MAX_DENSE, MfscParams, Network, Normaliser, Params,
-    ShapeParams, Windows, WindowsV1,
+    Activation, Arch, Blob, Conv, Dense, Extras, MAX_DENSE, MfscParams, Network, Normaliser,
+    Params, ShapeParams, Windows, WindowsV1,
 };
 
 use crate::Error;
@@ -71,10 +71,11 @@ use crate::quant::Requantizer;
 
 /// The four magic bytes.
 pub const MAGIC: [u8; 4] = *b"SFMD";
-/// The newest format version this runtime reads and writes: 2, where each window says how much
-/// of it lies in the future ([`Windows`]). Version 1 (centred windows) is read too, and written
-/// for centred windows.
-pub const FORMAT_VERSION: u16 = 2;
+/// The newest format version this runtime reads and writes: 3, a version 2 payload followed by
+/// [`Extras`] (the colour reference of [`crate::colour`]), written only for files that have
+/// them. Version 2 (each window says how much of it lies in the future, [`Windows`]) and
+/// version 1 (centred windows) are read too, and written as before for files without extras.
+pub const FORMAT_VERSION: u16 = 3;
 /// The oldest format version this runtime reads.
 pub const OLDEST_FORMAT_VERSION: u16 = 1;
 /// Header bytes before the payload.
@@ -152,6 +153,7 @@ pub struct Dims {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model<'a> {
     blob: Blob<'a>,
+    extras: Extras<'a>,
     precision: Precision,
     dims: Dims,
     geometry: Geometry,
@@ -161,6 +163,12 @@ pub struct Model<'a> {
 /// written. Fails with [`Error::BufferTooSmall`] when `buf` cannot hold it. The result is not
 /// checked: read it back with [`Model::from_bytes`] to be sure it loads.
 pub fn encode(blob: &Blob<'_>, buf: &mut [u8]) -> Result<usize, Error> {
+    encode_with(blob, &Extras::NONE, buf)
+}
+
+/// [`encode`] with `extras`: format version 3 when there are any, else exactly what [`encode`]
+/// writes.
+pub fn encode_with(blob: &Blob<'_>, extras: &Extras<'_>, buf: &mut [u8]) -> Result<usize, Error> {
     let capacity = buf.len();
     let too_small = Error::BufferTooSmall {
         needed: 0,
@@ -169,7 +177,16 @@ pub fn encode(blob: &Blob<'_>, buf: &mut [u8]) -> Result<usize, Error> {
     let (header, payload) = buf.split_at_mut_checked(HEADER_LEN).ok_or(too_small)?;
     let w = blob.windows;
     let ratio = u16::try_from(blob.mfsc.ratio).unwrap_or(0);
-    let (version, n) = if w.is_centred(ratio) {
+    let (version, n) = if !extras.is_none() {
+        let n = postcard::to_slice(blob, payload)
+            .map_err(|_| too_small)?
+            .len();
+        let rest = payload.get_mut(n..).ok_or(too_small)?;
+        let m = postcard::to_slice(extras, rest)
+            .map_err(|_| too_small)?
+            .len();
+        (FORMAT_VERSION, n + m)
+    } else if w.is_centred(ratio) {
         let v1 = blob.clone().map_windows(|w| WindowsV1 {
             audio: w.audio,
             phones: w.phones,
@@ -183,7 +200,7 @@ pub fn encode(blob: &Blob<'_>, buf: &mut [u8]) -> Result<usize, Error> {
         )
     } else {
         (
-            FORMAT_VERSION,
+            2,
             postcard::to_slice(blob, payload)
                 .map_err(|_| too_small)?
                 .len(),
@@ -348,14 +365,28 @@ impl<'a> Model<'a> {
         } else {
             postcard::take_from_bytes::<Blob<'a>>(payload).map_err(decode_error)?
         };
-        if !rest.is_empty() {
+        let extras = if version >= 3 {
+            let (extras, after) =
+                postcard::take_from_bytes::<Extras<'a>>(rest).map_err(decode_error)?;
+            if !after.is_empty() {
+                return Err(inconsistent("payload continues after the model"));
+            }
+            extras
+        } else if !rest.is_empty() {
             return Err(inconsistent("payload continues after the model"));
-        }
-        Model::from_blob(blob)
+        } else {
+            Extras::NONE
+        };
+        Model::from_parts(blob, extras)
     }
 
-    /// Checks a decoded payload.
+    /// Checks a decoded payload without [`Extras`].
     pub fn from_blob(blob: Blob<'a>) -> Result<Model<'a>, Error> {
+        Model::from_parts(blob, Extras::NONE)
+    }
+
+    /// Checks a decoded payload and its extras.
+    pub fn from_parts(blob: Blob<'a>, extras: Extras<'a>) -> Result<Model<'a>, Error> {
         let m = blob.mfsc;
         if !(m.f_hi.is_finite()) {
             return Err(inconsistent("MFSC upper edge"));
@@ -377,6 +408,18 @@ impl<'a> Model<'a> {
             return Err(Error::ModelOutOfRange {
                 what: "z-score deviations (each from 0.001 to 1e6)",
             });
+        }
+        if !extras.colour.is_empty() {
+            if !blob.network.arch.uses_audio() {
+                return Err(inconsistent(
+                    "a colour reference in a model that reads no audio",
+                ));
+            }
+            bounded_f32s(
+                extras.colour,
+                bands as u64,
+                "colour reference (one f32 per band)",
+            )?;
         }
 
         let w = blob.windows;
@@ -551,6 +594,7 @@ impl<'a> Model<'a> {
         };
         let model = Model {
             blob,
+            extras,
             precision,
             dims,
             geometry,
@@ -566,6 +610,17 @@ impl<'a> Model<'a> {
     /// The decoded payload.
     pub fn blob(&self) -> &Blob<'a> {
         &self.blob
+    }
+
+    /// The format version 3 additions ([`Extras::NONE`] for older files).
+    pub fn extras(&self) -> &Extras<'a> {
+        &self.extras
+    }
+
+    /// The training speech's long-term spectrum per band, little-endian `f32` bytes, if the
+    /// model asks for colour normalisation ([`crate::colour`]).
+    pub fn colour_reference(&self) -> Option<&'a [u8]> {
+        (!self.extras.colour.is_empty()).then_some(self.extras.colour)
     }
 
     /// Name.
@@ -895,6 +950,61 @@ mod tests {
     }
 
     #[test]
+    fn a_colour_reference_makes_a_version_3_file_that_reads_back_and_is_checked() {
+        let t = TestModel::new(Arch::Speech, true, 1);
+        let blob = t.blob();
+        let bands = usize::from(blob.mfsc.bands);
+        let colour: std::vec::Vec<u8> = (0..bands)
+            .flat_map(|b| (-5.0 + 0.1 * b as f32).to_le_bytes())
+            .collect();
+        let extras = Extras { colour: &colour };
+        let mut buf = std::vec![0u8; t.bytes().len() + 4 * bands + 64];
+        let n = encode_with(&blob, &extras, &mut buf).unwrap();
+        let bytes = buf[..n].to_vec();
+        assert_eq!(u16::from_le_bytes([bytes[4], bytes[5]]), 3);
+        let m = Model::from_bytes(&bytes).unwrap();
+        assert_eq!(m.colour_reference(), Some(&colour[..]));
+        assert_eq!(m.blob(), &blob);
+        // Without extras the file is what `encode` always wrote, and has no reference.
+        let plain_bytes = t.bytes();
+        let plain = Model::from_bytes(&plain_bytes).unwrap();
+        assert_eq!(plain.colour_reference(), None);
+        assert!(plain.extras().is_none());
+        let written = encode_with(&blob, &Extras::NONE, &mut buf).unwrap();
+        assert_eq!(buf[..written], t.bytes()[..]);
+        // Wrong length, out-of-range values, a text model with one: refused, named.
+        let short = Extras {
+            colour: &colour[..colour.len() - 4],
+        };
+        let n = encode_with(&blob, &short, &mut buf).unwrap();
+        assert_eq!(
+            Model::from_bytes(&buf[..n]),
+            Err(Error::ModelInconsistent {
+                what: "colour reference (one f32 per band)"
+            })
+        );
+        let mut nan = colour.clone();
+        nan[..4].copy_from_slice(&f32::NAN.to_le_bytes());
+        let n = encode_with(&blob, &Extras { colour: &nan }, &mut buf).unwrap();
+        assert_eq!(
+            Model::from_bytes(&buf[..n]),
+            Err(Error::ModelOutOfRange {
+                what: "colour reference (one f32 per band)"
+            })
+        );
+        let text = TestModel::new(Arch::Text, true, 1);
+        let mut buf = std::vec![0u8; text.bytes().len() + 4 * bands + 64];
+        let text_blob = text.blob();
+        let n = encode_with(&text_blob, &extras, &mut buf).unwrap();
+        assert_eq!(
+            Model::from_bytes(&buf[..n]),
+            Err(Error::ModelInconsistent {
+                what: "a colour reference in a model that reads no audio"
+            })
+        );
+    }
+
+    #[test]
     fn header_faults_are_named() {
         let t = TestModel::new(Arch::Multimodal, true, 1);
         let good = t.bytes();
@@ -908,7 +1018,7 @@ mod tests {
             Model::from_bytes(&b),
             Err(Error::ModelVersion {
                 found: 9,
-                supported: 2
+                supported: 3
             })
         );
         for cut in [0, 3, 15, 16, 17, good.len() / 2, good.len() - 1] {
