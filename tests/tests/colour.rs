@@ -134,3 +134,23 @@ fn a_model_that_reads_no_audio_refuses_a_reference() {
     let e = colour::with_reference(&c.bytes, &[0.0; 40]).unwrap_err();
     assert!(e.to_string().contains("reads no audio"), "{e}");
 }
+
+#[test]
+fn prepared_data_of_another_pipeline_is_refused_for_calibration_and_colour() {
+    let g = prepared_grid("colour-other-pipeline");
+    let pipe = g.prepared.pipeline.clone();
+    speechface_host::convert::check_same_pipeline(&pipe, &g.prepared, &g.prep).unwrap();
+    let mut other = pipe.clone();
+    other.zscore.mean[0] += 1.0;
+    let e = speechface_host::convert::check_same_pipeline(&other, &g.prepared, &g.prep)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("z-scores") && e.contains("--calibrate"), "{e}");
+    assert!(e.contains(&g.prep.display().to_string()), "{e}");
+    let mut other = pipe;
+    other.windows.output += 2;
+    let e = speechface_host::convert::check_same_pipeline(&other, &g.prepared, &g.prep)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("windows"), "{e}");
+}

@@ -916,11 +916,13 @@ pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
                 job.pipeline.parent().map(Into::into).unwrap_or_default()
             }
         });
-        Some(crate::prepare::Prepared::read(&dir).map_err(|e| {
+        let prepared = crate::prepare::Prepared::read(&dir).map_err(|e| {
             format!(
                 "{e} (int8 calibration and --colour read prepared data: pass `--calibrate PREPARED`)"
             )
-        })?)
+        })?;
+        check_same_pipeline(&pipe, &prepared, &dir)?;
+        Some(prepared)
     } else {
         None
     };
@@ -946,6 +948,37 @@ pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
         converted.report.colour = true;
     }
     Ok(converted)
+}
+
+/// Checks that `prepared` (read from `dir` to calibrate or for the colour reference) was
+/// prepared with `pipe`, the pipeline the model is converted against: its activation scales and
+/// long-term spectrum would otherwise describe other inputs.
+pub fn check_same_pipeline(
+    pipe: &Pipeline,
+    prepared: &Prepared,
+    dir: &std::path::Path,
+) -> Result<(), ConvertError> {
+    if &prepared.pipeline == pipe {
+        return Ok(());
+    }
+    let p = &prepared.pipeline;
+    let what = if p.mfsc != pipe.mfsc {
+        "MFSC settings"
+    } else if p.zscore != pipe.zscore {
+        "z-scores"
+    } else if p.windows != pipe.windows {
+        "windows"
+    } else if p.shape != pipe.shape {
+        "shape model"
+    } else {
+        "pipeline"
+    };
+    Err(ConvertError::File {
+        path: dir.to_owned(),
+        message: format!(
+            "prepared with another pipeline than the model's (its {what} differ): pass the prepared folder of the pipeline given to --pipeline as --calibrate"
+        ),
+    })
 }
 
 /// Converts `net` into a model file.
