@@ -104,6 +104,22 @@ fn f32_animator_bits_are_pinned() {
 }
 
 #[test]
+fn the_fixture_models_say_what_remakes_them() {
+    for name in ["fixture_multimodal_int8", "fixture_multimodal_f32"] {
+        let bytes = std::fs::read(data(&format!("models/{name}.sfm"))).unwrap();
+        let m = speechface::model::Model::from_bytes(&bytes).unwrap();
+        assert_eq!(m.name(), name);
+        assert!(
+            m.blob()
+                .provenance
+                .starts_with("tests/examples/fixture_models.rs"),
+            "{}",
+            m.blob().provenance
+        );
+    }
+}
+
+#[test]
 fn frame_count_follows_the_audio_length() {
     let got = render("models/fixture_multimodal_int8.sfm");
     // 50 000 samples, hop 250 (25 kHz, 25 fps, r = 4): 200 audio frames, 50 video frames.
