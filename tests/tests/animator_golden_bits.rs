@@ -1,7 +1,8 @@
 //! The animator's output bits, pinned: the fixture models in `tests/data/models/` (int8 and f32)
 //! on a fixed 25 kHz signal with fixed phone events. The int8 path is integer arithmetic and
-//! single IEEE operations, so these bits are what every machine must produce; the firmware
-//! example checks the same file on a Cortex-M4F.
+//! single IEEE operations, so these bits are what every machine must produce (the firmware
+//! example holds the shipped models to the same standard on five cores: its log, hashes of every
+//! frame, equals the host's, `firmware-example/check.sh`).
 //!
 //! Regenerate after a deliberate change:
 //! `SPEECHFACE_BLESS=1 cargo test -p speechface-tests --test animator_golden_bits`
