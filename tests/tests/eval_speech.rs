@@ -1,7 +1,7 @@
 //! `speechface eval-speech` on the bundled real clips (14 in `realspeech/`, CMU ARCTIC a0007 and
 //! a0009) with the shipped models.
 //!
-//! The audio-only models' figures (2026-12-18, session 13: with their colour references) are
+//! The audio-only models' figures (2026-12-18, with their colour references) are
 //! from the same benchmark with `SF_AUDIO_MODEL=tiny-audio.sfm` and `tiny-audio-live.sfm`.
 //!
 //! The pinned figures are those the project's real-speech benchmark
@@ -81,7 +81,7 @@ fn audio_only_and_multimodal_figures_are_the_benchmarks() {
         }
     }
     // The benchmark's figures (k of n as it prints them; for tiny-audio.sfm as shipped
-    // 2026-12-18, session 13: varied-text corpus with 48 espeak-ng voices and speed copies,
+    // 2026-12-18: varied-text corpus with 48 espeak-ng voices and speed copies,
     // `--gap-weight 4 --open-penalty 10`, converted `--colour`; 28/56 and AUC 0.87, lag 0,
     // without the colour reference).
     let p = &audio.pooled;
@@ -116,7 +116,7 @@ fn the_live_model_waits_at_most_60_ms_and_gives_the_benchmarks_figures() {
     assert!(!live.reads_phones);
     assert_eq!(live.lookahead_ms, 57.5);
     assert_eq!(counts(&live.pooled), [56, 31, 278]);
-    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18, session 13 (the int8 model
+    // bench.py with SF_AUDIO_MODEL=tiny-audio-live.sfm, 2026-12-18 (the int8 model
     // trained on the corpus with espeak-ng voices, --gap-weight 4 --open-penalty 10
     // --quant-noise 16, converted --colour; 34/56, AUC 0.91, lag 0 without the reference).
     let p = &live.pooled;
