@@ -412,9 +412,10 @@ pub fn labels_beside(wav: &std::path::Path) -> Option<std::path::PathBuf> {
         .find(|p| p.is_file())
 }
 
-/// Recordings as prepared data for `model`: its MFSC and z-scores, one utterance per file, each
-/// frame a sample; phones from the labels beside each file ([`labels_beside`]) when the model
-/// reads phones. No truth: targets are zeros.
+/// Recordings as prepared data for `model`: its MFSC (colour-normalised, as the animator does it,
+/// when the model carries a colour reference) and z-scores, one utterance per file, each frame a
+/// sample; phones from the labels beside each file ([`labels_beside`]) when the model reads
+/// phones. No truth: targets are zeros.
 pub fn prepared_from_recordings(
     model: &Model<'_>,
     wavs: &[std::path::PathBuf],
@@ -475,7 +476,15 @@ pub fn prepared_from_recordings(
             }
             .into());
         }
-        let feats = crate::features::compute(&audio, &config)?;
+        let mut feats = crate::features::compute(&audio, &config)?;
+        // The model's colour normalisation, frame by frame as the animator runs it: the network
+        // sees what it sees on the device.
+        let mut estimate = vec![0f32; feats.bands];
+        if let Some(mut colour) = speechface::colour::ColourNorm::of_model(model, &mut estimate) {
+            for frame in feats.data.chunks_exact_mut(feats.bands) {
+                colour.apply(frame);
+            }
+        }
         let n = feats.frames();
         let t = n.div_ceil(r);
         let mfsc = feats.zscored(t * r, &pipeline.zscore.mean, &pipeline.zscore.std);

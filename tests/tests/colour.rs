@@ -154,3 +154,17 @@ fn prepared_data_of_another_pipeline_is_refused_for_calibration_and_colour() {
         .to_string();
     assert!(e.contains("windows"), "{e}");
 }
+
+#[test]
+fn parity_on_recordings_feeds_the_network_what_the_animator_feeds_it() {
+    // The shipped live model carries a colour reference: the batch windows `parity` builds from
+    // a WAV must be colour-normalised as the streaming animator's are.
+    let bytes = shipped("tiny-audio-live.sfm");
+    let m = Model::from_bytes(&bytes).unwrap();
+    assert!(m.colour_reference().is_some());
+    let clips =
+        vec![Path::new(env!("CARGO_MANIFEST_DIR")).join("data/realspeech/ps_cards_005.wav")];
+    let prepared = speechface_host::parity::prepared_from_recordings(&m, &clips).unwrap();
+    let worst = speechface_host::parity::animator_vs_batch(&m, &prepared, &clips).unwrap();
+    assert!(worst < 1e-4, "animator against batch: {worst} px");
+}
