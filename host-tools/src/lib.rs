@@ -4,7 +4,7 @@
 //! own MFSC code, the corpus tools and shape model, training and evaluation (feature `train`),
 //! conversion to the runtime's model file ([`convert`]; ONNX with feature `onnx`), parity checks
 //! ([`parity`]) and the runtime itself run over whole files ([`runtime`]); animation output comes
-//! next. The command-line front-end is the `speechface` binary.
+//! next. The command-line front-end is the `speechface` binary; its commands live in [`cli`].
 //!
 //! ```no_run
 //! use speechface::mfsc::MfscConfig;
@@ -20,6 +20,7 @@
 pub mod animate;
 pub mod augment;
 pub mod card;
+pub mod cli;
 pub mod convert;
 pub mod corpus;
 pub mod demo;

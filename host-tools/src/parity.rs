@@ -32,10 +32,7 @@ pub fn run(
 ) -> Result<ParityReport, convert::JobError> {
     let bytes = crate::runtime::read_model(model)?;
     let m = crate::runtime::open(model, &bytes)?;
-    let reference: Box<dyn Reference> = if reference
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("onnx"))
-    {
+    let reference: Box<dyn Reference> = if reference_kind(reference) == ReferenceKind::Onnx {
         #[cfg(feature = "onnx")]
         {
             Box::new(crate::convert::onnx::TractModel::load(
@@ -53,9 +50,7 @@ pub fn run(
         #[cfg(not(feature = "train"))]
         return Err("a burn run reference needs `--features train`".into());
     };
-    let wavs = data
-        .iter()
-        .all(|d| d.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")));
+    let wavs = are_recordings(data);
     let (prepared, truth) = if wavs {
         (prepared_from_recordings(&m, data)?, false)
     } else if let [dir] = data {
@@ -77,12 +72,45 @@ pub fn run(
         r.checks.push(Check {
             what: "streaming animator vs batch windows, PCA (px)".into(),
             value: d,
-            limit: 1e-4,
-            ok: d <= 1e-4,
+            limit: ANIMATOR_VS_BATCH_PX,
+            ok: d <= ANIMATOR_VS_BATCH_PX,
         });
     }
     Ok(r)
 }
+
+/// What a parity reference file is: an ONNX export (`.onnx`, any case; read with tract) or a
+/// `speechface train` run folder (anything else).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ReferenceKind {
+    /// An ONNX file (feature `onnx`).
+    Onnx,
+    /// A burn run folder (feature `train`).
+    BurnRun,
+}
+
+/// The kind of reference `path` names, by its extension.
+pub fn reference_kind(path: &std::path::Path) -> ReferenceKind {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("onnx"))
+    {
+        ReferenceKind::Onnx
+    } else {
+        ReferenceKind::BurnRun
+    }
+}
+
+/// Whether `data` is recordings (every path a `.wav`, any case), not one prepared folder.
+pub fn are_recordings(data: &[std::path::PathBuf]) -> bool {
+    data.iter()
+        .all(|d| d.extension().is_some_and(|e| e.eq_ignore_ascii_case("wav")))
+}
+
+/// Bound on the streaming animator's PCA parameters against the batch windows' temporal mean
+/// on the same recordings, px: the two compute the same sums (the batch mean in `f64`), so only
+/// float rounding separates them.
+pub const ANIMATOR_VS_BATCH_PX: f64 = 1e-4;
 
 /// Bound on the `f32` path's relative error.
 pub const F32_RELATIVE: f64 = 1e-4;
@@ -570,4 +598,25 @@ pub fn animator_vs_batch(
         }
     }
     Ok(worst)
+}
+
+#[cfg(test)]
+mod choice_tests {
+    use super::*;
+    use std::path::{Path, PathBuf};
+
+    #[test]
+    fn the_reference_and_the_data_are_told_apart_by_their_extensions() {
+        assert_eq!(reference_kind(Path::new("m.onnx")), ReferenceKind::Onnx);
+        assert_eq!(reference_kind(Path::new("M.ONNX")), ReferenceKind::Onnx);
+        assert_eq!(reference_kind(Path::new("runs/a")), ReferenceKind::BurnRun);
+        assert_eq!(
+            reference_kind(Path::new("a.onnx.d")),
+            ReferenceKind::BurnRun
+        );
+        let p = |s: &str| PathBuf::from(s);
+        assert!(are_recordings(&[p("a.wav"), p("B.WAV")]));
+        assert!(!are_recordings(&[p("a.wav"), p("prepared")]));
+        assert!(!are_recordings(&[p("prepared")]));
+    }
 }

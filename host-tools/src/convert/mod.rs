@@ -901,6 +901,17 @@ pub struct ConvertJob {
     pub colour: bool,
 }
 
+/// Where `convert` reads prepared data (calibration, colour reference) without `--calibrate`:
+/// the pipeline's own prepared folder, `pipeline` itself when it is a folder, else the folder
+/// holding the `pipeline.json` it names.
+pub fn default_calibration_dir(pipeline: &std::path::Path) -> std::path::PathBuf {
+    if pipeline.is_dir() {
+        pipeline.to_owned()
+    } else {
+        pipeline.parent().map(Into::into).unwrap_or_default()
+    }
+}
+
 /// Imports, checks against the pipeline, calibrates (int8) and converts: the model file's bytes
 /// and the report. Writes nothing.
 pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
@@ -909,13 +920,10 @@ pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
     net.check(&pipe)?;
     let parts = PipelineParts::from_pipeline(&pipe)?;
     let prepared = if job.quant == Quant::Int8 || job.colour {
-        let dir = job.calibrate.clone().unwrap_or_else(|| {
-            if job.pipeline.is_dir() {
-                job.pipeline.clone()
-            } else {
-                job.pipeline.parent().map(Into::into).unwrap_or_default()
-            }
-        });
+        let dir = job
+            .calibrate
+            .clone()
+            .unwrap_or_else(|| default_calibration_dir(&job.pipeline));
         let prepared = crate::prepare::Prepared::read(&dir).map_err(|e| {
             format!(
                 "{e} (int8 calibration and --colour read prepared data: pass `--calibrate PREPARED`)"
@@ -1308,6 +1316,20 @@ mod tests {
     use super::{FloatNet, Layers, portable};
     use speechface::model::{Arch, Windows};
     use std::path::Path;
+
+    #[test]
+    fn calibration_defaults_to_the_pipeline_s_prepared_folder() {
+        let dir = std::env::temp_dir();
+        assert_eq!(super::default_calibration_dir(&dir), dir);
+        assert_eq!(
+            super::default_calibration_dir(Path::new("prep/pipeline.json")),
+            Path::new("prep")
+        );
+        assert_eq!(
+            super::default_calibration_dir(Path::new("pipeline.json")),
+            Path::new("")
+        );
+    }
 
     #[test]
     fn a_placeholder_network_has_its_preset_s_shapes_and_seeded_values_in_their_bounds() {

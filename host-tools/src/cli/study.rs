@@ -1,0 +1,109 @@
+//! `speechface study` (feature `train`): the paper's Table I on the synthetic corpora.
+
+use std::path::PathBuf;
+
+use super::CliError;
+
+/// The flags of `speechface study`.
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct StudyArgs {
+    /// Output folder.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Layer sizes: paper or tiny.
+    #[arg(long, default_value = "paper")]
+    pub preset: String,
+    /// Most epochs per network.
+    #[arg(long, default_value_t = 30)]
+    pub epochs: usize,
+    /// Training frames per epoch (default: all).
+    #[arg(long)]
+    pub samples_per_epoch: Option<usize>,
+    /// A small corpus and few epochs: minutes, for checking the pipeline.
+    #[arg(long)]
+    pub quick: bool,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+impl StudyArgs {
+    /// The study's options (with a progress display).
+    pub fn options(&self) -> crate::study::StudyOptions {
+        crate::study::StudyOptions {
+            preset: self.preset.clone(),
+            epochs: self.epochs,
+            samples_per_epoch: self.samples_per_epoch,
+            quick: self.quick,
+            seed: self.seed,
+            progress: true,
+        }
+    }
+
+    /// Runs the study in `--out` and prints Table I.
+    pub fn run(self) -> Result<(), CliError> {
+        let table = crate::study::run(&self.out, &self.options())?;
+        println!("{table}");
+        println!("wrote {}", self.out.join("study.md").display());
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cli::{Command, parse};
+
+    #[test]
+    fn flags_and_defaults() {
+        let want = StudyArgs {
+            out: "S".into(),
+            preset: "paper".into(),
+            epochs: 30,
+            samples_per_epoch: None,
+            quick: false,
+            seed: 1,
+        };
+        assert_eq!(
+            parse(&["study", "--out", "S"]).unwrap(),
+            Command::Study(want.clone())
+        );
+        let c = parse(&[
+            "study",
+            "--out",
+            "S",
+            "--preset",
+            "tiny",
+            "--epochs",
+            "2",
+            "--samples-per-epoch",
+            "9",
+            "--quick",
+            "--seed",
+            "3",
+        ])
+        .unwrap();
+        let Command::Study(a) = c else {
+            panic!("not study")
+        };
+        assert_eq!(
+            a,
+            StudyArgs {
+                preset: "tiny".into(),
+                epochs: 2,
+                samples_per_epoch: Some(9),
+                quick: true,
+                seed: 3,
+                ..want
+            }
+        );
+        let o = a.options();
+        assert_eq!(
+            (o.preset.as_str(), o.epochs, o.seed, o.quick),
+            ("tiny", 2, 3, true)
+        );
+        assert!(o.progress);
+        let e = parse(&["study", "--out", "S", "--epochs", "x"]).unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation);
+    }
+}
