@@ -725,23 +725,16 @@ fn babble_pool(
     Ok(pool)
 }
 
-impl Prepared {
-    /// Writes `pipeline.json` and `data.bin` into `dir`.
-    pub fn write(&self, dir: &Path) -> Result<(), CorpusError> {
-        let io = |path: PathBuf| move |source| CorpusError::Io { path, source };
-        std::fs::create_dir_all(dir).map_err(io(dir.to_owned()))?;
-        let p = dir.join("pipeline.json");
-        let text =
-            serde_json::to_string_pretty(&self.pipeline).map_err(|e| bad(&p, e.to_string()))?;
-        std::fs::write(&p, text).map_err(io(p.clone()))?;
-        let d = dir.join("data.bin");
-        let bytes = postcard::to_stdvec(&self.data).map_err(|e| bad(&d, e.to_string()))?;
-        std::fs::write(&d, bytes).map_err(io(d.clone()))
-    }
-
-    /// Reads a prepared folder.
-    pub fn read(dir: &Path) -> Result<Prepared, CorpusError> {
-        let p = dir.join("pipeline.json");
+impl Pipeline {
+    /// Reads `pipeline.json`: the file `path`, or the one in the folder `path` (a prepared
+    /// folder or a run folder). The one reader of the file: it checks the format and the
+    /// [`PIPELINE_VERSION`], and names the file and the fix otherwise.
+    pub fn read(path: &Path) -> Result<Pipeline, CorpusError> {
+        let p = if path.is_dir() {
+            path.join("pipeline.json")
+        } else {
+            path.to_owned()
+        };
         let text = std::fs::read_to_string(&p).map_err(|source| CorpusError::Io {
             path: p.clone(),
             source,
@@ -761,6 +754,27 @@ impl Prepared {
                 ),
             ));
         }
+        Ok(pipeline)
+    }
+}
+
+impl Prepared {
+    /// Writes `pipeline.json` and `data.bin` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<(), CorpusError> {
+        let io = |path: PathBuf| move |source| CorpusError::Io { path, source };
+        std::fs::create_dir_all(dir).map_err(io(dir.to_owned()))?;
+        let p = dir.join("pipeline.json");
+        let text =
+            serde_json::to_string_pretty(&self.pipeline).map_err(|e| bad(&p, e.to_string()))?;
+        std::fs::write(&p, text).map_err(io(p.clone()))?;
+        let d = dir.join("data.bin");
+        let bytes = postcard::to_stdvec(&self.data).map_err(|e| bad(&d, e.to_string()))?;
+        std::fs::write(&d, bytes).map_err(io(d.clone()))
+    }
+
+    /// Reads a prepared folder.
+    pub fn read(dir: &Path) -> Result<Prepared, CorpusError> {
+        let pipeline = Pipeline::read(dir)?;
         let d = dir.join("data.bin");
         let bytes = std::fs::read(&d).map_err(|source| CorpusError::Io {
             path: d.clone(),

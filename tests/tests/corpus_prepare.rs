@@ -99,3 +99,40 @@ fn mixed_sample_rates_are_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn one_reader_checks_every_pipeline_json_s_version() {
+    let g = speechface_tests::fixtures::prepared_grid("pipeline-reader");
+    let file = g.prep.join("pipeline.json");
+    // A folder or the file itself, through the converter's reader too.
+    let p = speechface_host::prepare::Pipeline::read(&g.prep).unwrap();
+    assert_eq!(p, g.prepared.pipeline);
+    assert_eq!(speechface_host::convert::read_pipeline(&file).unwrap(), p);
+    // Another version is refused wherever the file is read, naming it and the fix.
+    let text = std::fs::read_to_string(&file).unwrap();
+    let old = text.replacen("\"version\": 1", "\"version\": 99", 1);
+    assert_ne!(old, text, "the version field is where the test expects it");
+    std::fs::write(&file, old).unwrap();
+    for e in [
+        speechface_host::convert::read_pipeline(&g.prep)
+            .unwrap_err()
+            .to_string(),
+        speechface_host::prepare::Prepared::read(&g.prep)
+            .unwrap_err()
+            .to_string(),
+    ] {
+        assert!(
+            e.contains("pipeline version 99") && e.contains("prepare the corpus again"),
+            "{e}"
+        );
+        assert!(e.contains("pipeline.json"), "{e}");
+    }
+    // A missing file: the converter says what to pass.
+    let e = speechface_host::convert::read_pipeline(&g.prep.join("nothing.json"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("nothing.json") && e.contains("corpus prepare"),
+        "{e}"
+    );
+}

@@ -1221,19 +1221,16 @@ fn blob_size_hint(b: &Blob<'_>) -> usize {
 }
 
 /// Reads a pipeline: `pipeline.json`, or a folder holding one (a prepared folder or a run).
+/// The one reader, [`Pipeline::read`]: it checks the format and version.
 pub fn read_pipeline(path: &std::path::Path) -> Result<Pipeline, ConvertError> {
-    let file = if path.is_dir() {
-        path.join("pipeline.json")
-    } else {
-        path.to_owned()
-    };
-    let text = std::fs::read_to_string(&file).map_err(|e| ConvertError::File {
-        path: file.clone(),
-        message: format!("{e}; pass the pipeline.json written by `speechface corpus prepare`"),
-    })?;
-    serde_json::from_str(&text).map_err(|e| ConvertError::File {
-        path: file.clone(),
-        message: format!("not a pipeline file ({e})"),
+    Pipeline::read(path).map_err(|e| match e {
+        crate::corpus::CorpusError::Io { path, source } => ConvertError::File {
+            path,
+            message: format!(
+                "{source}; pass the pipeline.json written by `speechface corpus prepare`"
+            ),
+        },
+        other => ConvertError::Mismatch(other.to_string()),
     })
 }
 
