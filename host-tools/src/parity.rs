@@ -486,6 +486,7 @@ pub fn prepared_from_recordings(
             train: vec![],
             val: vec![],
             test: vec!["recordings".into()],
+            by: crate::prepare::SplitBy::Speakers,
         },
         speaker_normalised: false,
         corpus: "recordings given to parity".into(),

@@ -243,6 +243,90 @@ pub struct Split {
     pub val: Vec<String>,
     /// Test speakers (evaluation).
     pub test: Vec<String>,
+    /// How utterances were assigned (absent in older files: by speaker).
+    #[serde(default, skip_serializing_if = "SplitBy::is_speakers")]
+    pub by: SplitBy,
+}
+
+/// How `prepare` splits a corpus ([`PrepareOptions::split`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SplitBy {
+    /// Whole speakers held out for validation and test (speaker-independent figures); the
+    /// default.
+    #[default]
+    Speakers,
+    /// The paper's protocol: within every speaker, a seeded draw of its utterances for test and
+    /// for validation, the rest for training (the [`Split`]'s three lists then all hold every
+    /// speaker).
+    Utterances {
+        /// Seed of the draw.
+        seed: u64,
+        /// Fraction of each speaker's utterances for test.
+        test: f64,
+        /// Fraction of each speaker's utterances for validation.
+        val: f64,
+    },
+}
+
+impl SplitBy {
+    /// The paper's split: 10 % of each speaker's utterances for test, 10 % for validation.
+    pub fn paper(seed: u64) -> SplitBy {
+        SplitBy::Utterances {
+            seed,
+            test: 0.1,
+            val: 0.1,
+        }
+    }
+
+    fn is_speakers(&self) -> bool {
+        *self == SplitBy::Speakers
+    }
+}
+
+/// The part of each utterance under a within-speaker split: per speaker (its utterances in
+/// corpus order), a seeded shuffle; the first `round(test · n)` go to test, the next
+/// `round(val · n)` to validation (each at least one for a speaker with three utterances or
+/// more), the rest to training. The same seed gives the same parts on every machine.
+pub fn split_utterances(
+    speakers: &[&str],
+    seed: u64,
+    test: f64,
+    val: f64,
+) -> Result<Vec<Part>, String> {
+    if !(0.0..1.0).contains(&test) || !(0.0..1.0).contains(&val) || test + val >= 1.0 {
+        return Err(format!(
+            "test {test} and validation {val} fractions must be in [0, 1) and leave utterances to train on"
+        ));
+    }
+    let mut parts = vec![Part::Train; speakers.len()];
+    let mut by_speaker: std::collections::BTreeMap<&str, Vec<usize>> = Default::default();
+    for (i, s) in speakers.iter().enumerate() {
+        by_speaker.entry(s).or_default().push(i);
+    }
+    let rng = crate::synth::rng::Rng::new(seed);
+    for (k, (_, mut idx)) in by_speaker.into_iter().enumerate() {
+        let mut r = rng.fork(k as u64);
+        for i in (1..idx.len()).rev() {
+            idx.swap(i, r.below(i + 1));
+        }
+        let n = idx.len();
+        let at_least = |f: f64| {
+            let c = (f * n as f64).round() as usize;
+            if f > 0.0 && n >= 3 { c.max(1) } else { c }
+        };
+        let (nt, nv) = (at_least(test), at_least(val));
+        if nt + nv >= n {
+            continue; // too few to split: all training
+        }
+        for &i in &idx[..nt] {
+            parts[i] = Part::Test;
+        }
+        for &i in &idx[nt..nt + nv] {
+            parts[i] = Part::Val;
+        }
+    }
+    Ok(parts)
 }
 
 /// Which split an utterance is in.
@@ -357,6 +441,8 @@ pub struct PrepareOptions {
     pub val_speakers: Option<usize>,
     /// Test speakers (default: one in eight, at least one).
     pub test_speakers: Option<usize>,
+    /// By speakers (the default, with `val_speakers` and `test_speakers`) or within speakers.
+    pub split: SplitBy,
     /// Variance the shape model keeps.
     pub variance: f64,
     /// At most this many components.
@@ -380,6 +466,7 @@ impl Default for PrepareOptions {
             lookahead_ms: None,
             val_speakers: None,
             test_speakers: None,
+            split: SplitBy::Speakers,
             variance: 0.98,
             max_components: 40,
             speaker_norm: true,
@@ -421,6 +508,7 @@ pub fn split_speakers(
         train: s,
         val,
         test,
+        by: SplitBy::Speakers,
     })
 }
 
@@ -481,9 +569,39 @@ pub fn prepare(
         .collect::<BTreeSet<_>>()
         .into_iter()
         .collect();
-    let split = split_speakers(&speakers, opts.val_speakers, opts.test_speakers)
-        .map_err(|m| bad(corpus_dir, m))?;
-    let part_of = |spk: &str| {
+    let (split, utterance_parts) = match opts.split {
+        SplitBy::Speakers => (
+            split_speakers(&speakers, opts.val_speakers, opts.test_speakers)
+                .map_err(|m| bad(corpus_dir, m))?,
+            None,
+        ),
+        SplitBy::Utterances { seed, test, val } => {
+            if opts.val_speakers.is_some() || opts.test_speakers.is_some() {
+                return Err(bad(
+                    corpus_dir,
+                    "a split within speakers holds out utterances, not speakers: leave out --val-speakers and --test-speakers",
+                ));
+            }
+            let of: Vec<&str> = manifest
+                .utterances
+                .iter()
+                .map(|u| u.speaker.as_str())
+                .collect();
+            let parts = split_utterances(&of, seed, test, val).map_err(|m| bad(corpus_dir, m))?;
+            let split = Split {
+                train: speakers.clone(),
+                val: speakers.clone(),
+                test: speakers.clone(),
+                by: opts.split,
+            };
+            (split, Some(parts))
+        }
+    };
+    let part_of = |i: usize| {
+        if let Some(parts) = &utterance_parts {
+            return parts[i];
+        }
+        let spk = manifest.utterances[i].speaker.as_str();
         if split.val.iter().any(|s| s == spk) {
             Part::Val
         } else if split.test.iter().any(|s| s == spk) {
@@ -508,7 +626,7 @@ pub fn prepare(
         bar.inc(1);
         let utt = manifest.load(corpus_dir, i)?;
         let audio = wav::read(&utt.audio_path)?;
-        let part = part_of(&utt.entry.speaker);
+        let part = part_of(i);
         // The clean audio, or (training split, with augmentation) its augmented copies.
         let versions: Vec<(wav::Audio, Option<usize>)> = match opts.augment {
             Some(a) if part == Part::Train && a.copies > 0 => {
@@ -711,10 +829,10 @@ pub fn prepare(
 fn babble_pool(
     corpus_dir: &Path,
     manifest: &Manifest,
-    part_of: &impl Fn(&str) -> Part,
+    part_of: &impl Fn(usize) -> Part,
 ) -> Result<Vec<Vec<f64>>, CorpusError> {
     let train: Vec<usize> = (0..manifest.utterances.len())
-        .filter(|&i| part_of(&manifest.utterances[i].speaker) == Part::Train)
+        .filter(|&i| part_of(i) == Part::Train)
         .collect();
     let step = train.len().div_ceil(32).max(1);
     let mut pool = Vec::new();
@@ -870,6 +988,38 @@ impl Prepared {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn a_within_speaker_split_is_seeded_per_speaker_and_keeps_the_fractions() {
+        let speakers: Vec<&str> = (0..60)
+            .map(|i| if i % 3 == 0 { "a" } else { "b" })
+            .collect();
+        let parts = split_utterances(&speakers, 1, 0.1, 0.1).unwrap();
+        for who in ["a", "b"] {
+            let mine: Vec<Part> = speakers
+                .iter()
+                .zip(&parts)
+                .filter(|(s, _)| **s == who)
+                .map(|(_, p)| *p)
+                .collect();
+            let n = mine.len();
+            let count = |p| mine.iter().filter(|&&q| q == p).count();
+            let want = (0.1 * n as f64).round() as usize;
+            assert_eq!((count(Part::Test), count(Part::Val)), (want, want), "{who}");
+            assert_eq!(count(Part::Train), n - 2 * want);
+        }
+        // The same seed, the same parts; another seed, others.
+        assert_eq!(split_utterances(&speakers, 1, 0.1, 0.1).unwrap(), parts);
+        assert_ne!(split_utterances(&speakers, 2, 0.1, 0.1).unwrap(), parts);
+        // A speaker with three utterances still gives one to test and one to validation; with
+        // two, both train.
+        let few = split_utterances(&["x", "x", "x", "y", "y"], 3, 0.1, 0.1).unwrap();
+        assert_eq!(few[..3].iter().filter(|&&p| p == Part::Train).count(), 1);
+        assert!(few[3..].iter().all(|&p| p == Part::Train));
+        assert!(split_utterances(&["x"], 1, 0.6, 0.5).is_err());
+        assert!(split_utterances(&["x"], 1, -0.1, 0.1).is_err());
+    }
+
     use super::*;
 
     fn toy() -> Prepared {
@@ -916,6 +1066,7 @@ mod tests {
                     train: vec!["s".into()],
                     val: vec![],
                     test: vec![],
+                    by: SplitBy::Speakers,
                 },
                 speaker_normalised: true,
                 corpus: "toy".into(),

@@ -69,8 +69,42 @@ pub struct StudyOptions {
     pub quick: bool,
     /// Seed.
     pub seed: u64,
+    /// How each corpus is split into training, validation and test.
+    pub protocol: Protocol,
     /// Progress bars.
     pub progress: bool,
+}
+
+/// The study's split ([`StudyOptions::protocol`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Protocol {
+    /// One validation and one test speaker held out (speaker-independent figures).
+    #[default]
+    Speakers,
+    /// The paper's: within every speaker, 10 % of its utterances for test and 10 % for
+    /// validation, drawn with the study's seed ([`crate::prepare::SplitBy::paper`]).
+    Paper,
+}
+
+impl StudyOptions {
+    /// How `prepare` splits each corpus under the protocol.
+    pub fn prepare_options(&self) -> PrepareOptions {
+        let base = PrepareOptions {
+            progress: self.progress,
+            ..Default::default()
+        };
+        match self.protocol {
+            Protocol::Speakers => PrepareOptions {
+                val_speakers: Some(1),
+                test_speakers: Some(1),
+                ..base
+            },
+            Protocol::Paper => PrepareOptions {
+                split: crate::prepare::SplitBy::paper(self.seed),
+                ..base
+            },
+        }
+    }
 }
 
 /// Runs the study into `out`; returns Table I as Markdown (also in `out/study.md`).
@@ -116,16 +150,7 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
             )?;
         }
         import(&raw, format, &ImportOptions::new(format), &corpus)?;
-        let prepared = prepare(
-            &corpus,
-            &prepared_dir,
-            &PrepareOptions {
-                val_speakers: Some(1),
-                test_speakers: Some(1),
-                progress: opts.progress,
-                ..Default::default()
-            },
-        )?;
+        let prepared = prepare(&corpus, &prepared_dir, &opts.prepare_options())?;
         crate::plot::shape_modes(&prepared.pipeline.shape, &dir.join("shape_modes.png"))?;
         let _ = writeln!(
             log,
@@ -171,8 +196,15 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
     let _ = writeln!(md, "{table}");
     let _ = writeln!(
         md,
-        "Settings: preset `{}`, at most {} epochs (patience 5), batch 128, Adam 1e-3, seed {}, test speakers held out.\n",
-        opts.preset, opts.epochs, opts.seed
+        "Settings: preset `{}`, at most {} epochs (patience 5), batch 128, Adam 1e-3, seed {}, {}.\n",
+        opts.preset,
+        opts.epochs,
+        opts.seed,
+        match opts.protocol {
+            Protocol::Speakers => "one test and one validation speaker held out",
+            Protocol::Paper =>
+                "the paper's protocol: 10 % of every speaker's utterances for test, 10 % for validation",
+        }
     );
     md.push_str(&log);
     std::fs::create_dir_all(out)?;
@@ -182,4 +214,29 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
         serde_json::to_string_pretty(&reports)?,
     )?;
     Ok(table)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_protocol_chooses_the_split() {
+        let mut o = StudyOptions {
+            preset: "tiny".into(),
+            epochs: 1,
+            samples_per_epoch: None,
+            quick: true,
+            seed: 5,
+            protocol: Protocol::Speakers,
+            progress: false,
+        };
+        let p = o.prepare_options();
+        assert_eq!((p.val_speakers, p.test_speakers), (Some(1), Some(1)));
+        assert_eq!(p.split, crate::prepare::SplitBy::Speakers);
+        o.protocol = Protocol::Paper;
+        let p = o.prepare_options();
+        assert_eq!((p.val_speakers, p.test_speakers), (None, None));
+        assert_eq!(p.split, crate::prepare::SplitBy::paper(5));
+    }
 }

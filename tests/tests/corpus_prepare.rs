@@ -136,3 +136,65 @@ fn one_reader_checks_every_pipeline_json_s_version() {
         "{e}"
     );
 }
+
+#[test]
+fn the_paper_s_split_holds_out_utterances_of_every_speaker() {
+    use speechface_host::corpus::import::{Format, ImportOptions, import};
+    use speechface_host::prepare::{Part, PrepareOptions, SplitBy, prepare};
+    let root = speechface_tests::fixtures::tempdir("prepare-paper-split");
+    let [src, corpus, prep] = ["src", "corpus", "prep"].map(|d| root.join(d));
+    speechface_tests::fixtures::grid_corpus(&src);
+    import(
+        &src,
+        Format::Grid,
+        &ImportOptions::new(Format::Grid),
+        &corpus,
+    )
+    .unwrap();
+    // The fixture has two utterances per speaker: half of each speaker's for test.
+    let half = SplitBy::Utterances {
+        seed: 4,
+        test: 0.5,
+        val: 0.0,
+    };
+    let opts = PrepareOptions {
+        split: half,
+        ..Default::default()
+    };
+    let p = prepare(&corpus, &prep, &opts).unwrap();
+    assert_eq!(p.pipeline.split.by, half);
+    let speakers = |part: Part| {
+        p.data
+            .utterances
+            .iter()
+            .filter(|u| u.part == part)
+            .map(|u| u.speaker.clone())
+            .collect::<std::collections::BTreeSet<_>>()
+    };
+    let all = speakers(Part::Train);
+    assert!(all.len() >= 2, "{all:?}");
+    // Every speaker trains and is tested: one utterance each.
+    assert_eq!(speakers(Part::Test), all);
+    for s in &all {
+        let test = p
+            .data
+            .utterances
+            .iter()
+            .filter(|u| &u.speaker == s && u.part == Part::Test)
+            .count();
+        assert_eq!(test, 1, "{s}");
+    }
+    // Recorded in pipeline.json and read back.
+    let again = speechface_host::prepare::Prepared::read(&prep).unwrap();
+    assert_eq!(again.pipeline.split.by, half);
+    // Held-out speakers and a within-speaker split do not mix.
+    let both = PrepareOptions {
+        split: SplitBy::paper(4),
+        test_speakers: Some(1),
+        ..Default::default()
+    };
+    let e = prepare(&corpus, &root.join("prep2"), &both)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("--test-speakers"), "{e}");
+}

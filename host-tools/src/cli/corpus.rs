@@ -278,6 +278,17 @@ impl FacesArgs {
     }
 }
 
+/// `corpus prepare --split`: how the corpus is split ([`crate::prepare::SplitBy`]).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SplitArg {
+    /// Whole speakers held out.
+    #[value(help = None::<&str>)]
+    Speakers,
+    /// Within every speaker (the paper's protocol).
+    #[value(help = None::<&str>)]
+    Utterances,
+}
+
 /// The flags of `speechface corpus prepare`.
 #[derive(clap::Args, Debug, Clone, PartialEq)]
 pub struct PrepareArgs {
@@ -300,6 +311,13 @@ pub struct PrepareArgs {
     /// Test speakers (held out; default one in eight).
     #[arg(long)]
     pub test_speakers: Option<usize>,
+    /// Hold out whole speakers (`speakers`, speaker-independent figures) or, as the paper does,
+    /// 10 % of every speaker's utterances for test and 10 % for validation (`utterances`).
+    #[arg(long, value_enum, default_value = "speakers")]
+    pub split: SplitArg,
+    /// Seed of the within-speaker draw (`--split utterances`).
+    #[arg(long, default_value_t = 1)]
+    pub split_seed: u64,
     /// Variance the shape model keeps.
     #[arg(long, default_value_t = 0.98)]
     pub variance: f64,
@@ -346,6 +364,10 @@ impl PrepareArgs {
             lookahead_ms: self.lookahead_ms,
             val_speakers: self.val_speakers,
             test_speakers: self.test_speakers,
+            split: match self.split {
+                SplitArg::Speakers => crate::prepare::SplitBy::Speakers,
+                SplitArg::Utterances => crate::prepare::SplitBy::paper(self.split_seed),
+            },
             variance: self.variance,
             max_components: self.max_components,
             speaker_norm: !self.no_speaker_norm,
@@ -369,6 +391,13 @@ impl PrepareArgs {
             100.0 * self.variance,
             s.components_needed
         );
+        if let crate::prepare::SplitBy::Utterances { seed, test, val } = split.by {
+            println!(
+                "split within speakers (seed {seed}): {:.0} % of each speaker's utterances for test, {:.0} % for validation",
+                100.0 * test,
+                100.0 * val
+            );
+        }
         for (name, part, speakers) in [
             ("train", Part::Train, &split.train),
             ("val", Part::Val, &split.val),
@@ -609,6 +638,8 @@ mod tests {
                 lookahead_ms: None,
                 val_speakers: None,
                 test_speakers: None,
+                split: SplitArg::Speakers,
+                split_seed: 1,
                 variance: 0.98,
                 max_components: 40,
                 no_speaker_norm: false,
@@ -622,6 +653,23 @@ mod tests {
         let o = a.options();
         assert!(o.speaker_norm && o.progress);
         assert_eq!(o.augment, None);
+        assert_eq!(o.split, crate::prepare::SplitBy::Speakers);
+        let CorpusCommand::Prepare(a) = corpus(&[
+            "prepare",
+            "C",
+            "--out",
+            "P",
+            "--split",
+            "utterances",
+            "--split-seed",
+            "7",
+        ])
+        .unwrap() else {
+            panic!("not prepare")
+        };
+        assert_eq!(a.options().split, crate::prepare::SplitBy::paper(7));
+        let e = corpus(&["prepare", "C", "--out", "P", "--split", "frames"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidValue);
         assert_eq!((o.variance, o.max_components), (0.98, 40));
     }
 

@@ -25,6 +25,21 @@ pub struct StudyArgs {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// `speakers`: one test and one validation speaker held out; `paper`: the paper's split
+    /// within every speaker (10 % of its utterances for test, 10 % for validation).
+    #[arg(long, value_enum, default_value = "speakers")]
+    pub protocol: ProtocolArg,
+}
+
+/// `study --protocol` ([`crate::study::Protocol`]).
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ProtocolArg {
+    /// Speakers held out.
+    #[value(help = None::<&str>)]
+    Speakers,
+    /// The paper's within-speaker split.
+    #[value(help = None::<&str>)]
+    Paper,
 }
 
 impl StudyArgs {
@@ -36,6 +51,10 @@ impl StudyArgs {
             samples_per_epoch: self.samples_per_epoch,
             quick: self.quick,
             seed: self.seed,
+            protocol: match self.protocol {
+                ProtocolArg::Speakers => crate::study::Protocol::Speakers,
+                ProtocolArg::Paper => crate::study::Protocol::Paper,
+            },
             progress: true,
         }
     }
@@ -63,6 +82,7 @@ mod tests {
             samples_per_epoch: None,
             quick: false,
             seed: 1,
+            protocol: ProtocolArg::Speakers,
         };
         assert_eq!(
             parse(&["study", "--out", "S"]).unwrap(),
@@ -81,6 +101,8 @@ mod tests {
             "--quick",
             "--seed",
             "3",
+            "--protocol",
+            "paper",
         ])
         .unwrap();
         let Command::Study(a) = c else {
@@ -94,6 +116,7 @@ mod tests {
                 samples_per_epoch: Some(9),
                 quick: true,
                 seed: 3,
+                protocol: ProtocolArg::Paper,
                 ..want
             }
         );
@@ -103,6 +126,7 @@ mod tests {
             ("tiny", 2, 3, true)
         );
         assert!(o.progress);
+        assert_eq!(o.protocol, crate::study::Protocol::Paper);
         let e = parse(&["study", "--out", "S", "--epochs", "x"]).unwrap_err();
         assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation);
     }
