@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::corpus::import::{Format, ImportOptions, import};
 use crate::eval::evaluate;
 use crate::prepare::{Part, PrepareOptions, Prepared, prepare};
-use crate::report::{Report, Row, table_one};
+use crate::report::{Report, Row, table_one, table_one_seeds};
 use crate::synth::{Preset, SynthOptions, synth};
 use crate::train::inference::Run;
 use crate::train::model::{Arch, Sizes};
@@ -67,8 +67,11 @@ pub struct StudyOptions {
     pub samples_per_epoch: Option<usize>,
     /// Small corpora, few epochs.
     pub quick: bool,
-    /// Seed.
+    /// Seed (of the corpora, the split and the first training run).
     pub seed: u64,
+    /// Training seeds per network (`seed`, `seed + 1`, …): with more than one, Table I gives
+    /// mean ± sd and each model's gain over text.
+    pub seeds: usize,
     /// How each corpus is split into training, validation and test.
     pub protocol: Protocol,
     /// Progress bars.
@@ -158,35 +161,49 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
             prepared.pipeline.shape.k(),
             start.elapsed().as_secs_f64()
         );
-        let mut runs = Vec::new();
-        for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
-            let run_dir = dir.join(format!("run-{}", arch.name()));
-            let mut t = TrainOptions::new(arch, sizes.clone());
-            t.epochs = if opts.quick {
-                opts.epochs.min(3)
+        let mut per_seed = Vec::new();
+        for seed in opts.seed..opts.seed + opts.seeds.max(1) as u64 {
+            // One seed keeps the folder names of a single study; several get a suffix each.
+            let suffix = if opts.seeds > 1 {
+                format!("-seed{seed}")
             } else {
-                opts.epochs
+                String::new()
             };
-            t.samples_per_epoch = opts.samples_per_epoch;
-            t.seed = opts.seed;
-            let start = std::time::Instant::now();
-            let s = train(&prepared_dir, &run_dir, &t, true, opts.progress)?;
-            let _ = writeln!(
-                log,
-                "  - {}: {} epochs (best {}), {:.0} s, {:.0} samples/s",
-                arch.name(),
-                s.log.len(),
-                s.info.best_epoch,
-                start.elapsed().as_secs_f64(),
-                s.log.last().map_or(0.0, |e| e.samples_per_second)
-            );
-            runs.push(run_dir);
+            let mut runs = Vec::new();
+            for arch in [Arch::Text, Arch::Speech, Arch::Multimodal] {
+                let run_dir = dir.join(format!("run-{}{suffix}", arch.name()));
+                let mut t = TrainOptions::new(arch, sizes.clone());
+                t.epochs = if opts.quick {
+                    opts.epochs.min(3)
+                } else {
+                    opts.epochs
+                };
+                t.samples_per_epoch = opts.samples_per_epoch;
+                t.seed = seed;
+                let start = std::time::Instant::now();
+                let s = train(&prepared_dir, &run_dir, &t, true, opts.progress)?;
+                let _ = writeln!(
+                    log,
+                    "  - {} (seed {seed}): {} epochs (best {}), {:.0} s, {:.0} samples/s",
+                    arch.name(),
+                    s.log.len(),
+                    s.info.best_epoch,
+                    start.elapsed().as_secs_f64(),
+                    s.log.last().map_or(0.0, |e| e.samples_per_second)
+                );
+                runs.push(run_dir);
+            }
+            let report = evaluate_runs(&prepared_dir, &runs)?;
+            report.write(&dir.join(format!("report{suffix}")))?;
+            per_seed.push(report);
         }
-        let report = evaluate_runs(&prepared_dir, &runs)?;
-        report.write(&dir.join("report"))?;
-        reports.push(report);
+        reports.push(per_seed);
     }
-    let table = table_one(&reports[0], &reports[1]);
+    let table = if opts.seeds > 1 {
+        table_one_seeds(&reports[0], &reports[1])
+    } else {
+        table_one(&reports[0][0], &reports[1][0])
+    };
     let mut md = String::new();
     let _ = writeln!(md, "# Study: Table I on the synthetic corpora\n");
     let _ = writeln!(
@@ -196,10 +213,11 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
     let _ = writeln!(md, "{table}");
     let _ = writeln!(
         md,
-        "Settings: preset `{}`, at most {} epochs (patience 5), batch 128, Adam 1e-3, seed {}, {}.\n",
+        "Settings: preset `{}`, at most {} epochs (patience 5), batch 128, Adam 1e-3, seed {} ({} in all), {}.\n",
         opts.preset,
         opts.epochs,
         opts.seed,
+        opts.seeds.max(1),
         match opts.protocol {
             Protocol::Speakers => "one test and one validation speaker held out",
             Protocol::Paper =>
@@ -228,6 +246,7 @@ mod tests {
             samples_per_epoch: None,
             quick: true,
             seed: 5,
+            seeds: 1,
             protocol: Protocol::Speakers,
             progress: false,
         };

@@ -144,6 +144,7 @@ fn the_quick_study_runs_end_to_end() {
         samples_per_epoch: Some(2048),
         quick: true,
         seed: 2,
+        seeds: 1,
         protocol: speechface_host::study::Protocol::Speakers,
         progress: false,
     };

@@ -25,6 +25,10 @@ pub struct StudyArgs {
     /// Seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Training seeds per network (`--seed`, `--seed` + 1, …): with more than one, Table I
+    /// gives mean ± sd and each model's gain over text.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100))]
+    pub seeds: u32,
     /// `speakers`: one test and one validation speaker held out; `paper`: the paper's split
     /// within every speaker (10 % of its utterances for test, 10 % for validation).
     #[arg(long, value_enum, default_value = "speakers")]
@@ -51,6 +55,7 @@ impl StudyArgs {
             samples_per_epoch: self.samples_per_epoch,
             quick: self.quick,
             seed: self.seed,
+            seeds: self.seeds as usize,
             protocol: match self.protocol {
                 ProtocolArg::Speakers => crate::study::Protocol::Speakers,
                 ProtocolArg::Paper => crate::study::Protocol::Paper,
@@ -82,6 +87,7 @@ mod tests {
             samples_per_epoch: None,
             quick: false,
             seed: 1,
+            seeds: 1,
             protocol: ProtocolArg::Speakers,
         };
         assert_eq!(
@@ -103,6 +109,8 @@ mod tests {
             "3",
             "--protocol",
             "paper",
+            "--seeds",
+            "3",
         ])
         .unwrap();
         let Command::Study(a) = c else {
@@ -117,6 +125,7 @@ mod tests {
                 quick: true,
                 seed: 3,
                 protocol: ProtocolArg::Paper,
+                seeds: 3,
                 ..want
             }
         );
@@ -127,6 +136,9 @@ mod tests {
         );
         assert!(o.progress);
         assert_eq!(o.protocol, crate::study::Protocol::Paper);
+        assert_eq!(o.seeds, 3);
+        let e = parse(&["study", "--out", "S", "--seeds", "0"]).unwrap_err();
+        assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation);
         let e = parse(&["study", "--out", "S", "--epochs", "x"]).unwrap_err();
         assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation);
     }
