@@ -50,6 +50,17 @@ pub const GATE: f32 = 1.0;
 /// line's top octave) is not boosted into noise.
 pub const LIMIT: f32 = 2.0;
 
+/// Seconds between two MFSC frames of `config`: its hop in samples over the sample rate (the
+/// hop is rounded to whole samples, so this is the frames' true spacing), or the nominal
+/// `1 / (fps · ratio)` if the settings give no geometry. The spacing the normalisation and the
+/// converter's reference both use.
+pub fn frame_seconds(config: &crate::mfsc::MfscConfig) -> f32 {
+    match config.geometry() {
+        Ok(g) if config.sample_rate > 0 => g.hop as f32 / config.sample_rate as f32,
+        _ => 1.0 / (config.fps * config.ratio as f32),
+    }
+}
+
 /// The fraction an exponential average with time constant `tau` moves per step of `hop` s:
 /// `1 − exp(−hop / tau)`, in `f32` with `libm` (the same bits everywhere).
 fn rate(hop: f32, tau: f32) -> f32 {
@@ -145,8 +156,7 @@ impl<'r, 'e> ColourNorm<'r, 'e> {
         model: &crate::model::Model<'r>,
         estimate: &'e mut [f32],
     ) -> Option<ColourNorm<'r, 'e>> {
-        let config = model.mfsc_config();
-        let hop = 1.0 / (config.fps * config.ratio as f32);
+        let hop = frame_seconds(&model.mfsc_config());
         Some(ColourNorm::new(model.colour_reference()?, estimate, hop))
     }
 

@@ -22,7 +22,7 @@ pub fn reference(prepared: &Prepared) -> Result<Vec<f32>, ConvertError> {
             std.len()
         )));
     }
-    let hop = 1.0 / (p.mfsc.fps * p.mfsc.ratio as f32);
+    let hop = speechface::colour::frame_seconds(&p.mfsc.config());
     let mut sum = vec![0f64; bands];
     let mut frames = 0u64;
     let mut raw = vec![0f32; bands];
