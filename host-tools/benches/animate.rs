@@ -5,7 +5,8 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use speechface::animator::Viewport;
-use speechface_host::{labels, runtime, wav};
+use speechface_host::convert::runtime;
+use speechface_host::io::{labels, wav};
 
 fn bench(c: &mut Criterion) {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");

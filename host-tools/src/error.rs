@@ -127,7 +127,7 @@ pub enum Error {
     },
     /// Phone labels could not be read.
     #[error(transparent)]
-    Labels(#[from] crate::labels::LabelError),
+    Labels(#[from] crate::io::labels::LabelError),
     /// A model could not be re-encoded.
     #[error("{}: {source}", path.display())]
     Convert {

@@ -1,14 +1,27 @@
 //! # speechface-host — the desktop side of speechface
 //!
-//! Everything that needs `std`: reading audio, computing training features with the runtime's
-//! own MFSC code, the corpus tools and shape model, training and evaluation (feature `train`),
-//! conversion to the runtime's model file ([`convert`]; ONNX with feature `onnx`), parity checks
-//! ([`parity`]) and the runtime itself run over whole files ([`runtime`]); animation output comes
-//! next. The command-line front-end is the `speechface` binary; its commands live in [`cli`].
+//! Everything that needs `std`, in folders by pipeline stage, each using the stages before it
+//! (two arrows still point forward: training uses [`convert`]'s calibration helpers, and
+//! [`animate::plot`] draws its loss curves and shape modes):
+//!
+//! 1. [`io`]: the file formats read and written everywhere: WAV audio, phone labels, landmark
+//!    tracks, and progress bars for long work.
+//! 2. [`data`]: from recordings to training data: training features with the runtime's own
+//!    MFSC code, the corpus tools (import, synthesis, augmentation), the shape model and
+//!    `corpus prepare`.
+//! 3. [`train`]: training with burn (feature `train`), the evaluation figures and reports, and
+//!    the paper's study (feature `train`).
+//! 4. [`convert`]: conversion to the runtime's model file (ONNX with feature `onnx`), the
+//!    runtime itself run over whole files ([`convert::runtime`]) and signed models.
+//! 5. [`parity`]: does the runtime compute what the float reference computed?
+//! 6. [`animate`]: animation output: landmarks, blendshapes, visemes, pictures and plots, the
+//!    bundled demo, live output to avatar apps, measurements on real speech, and model cards.
+//! 7. [`cli`]: the command-line front-end, the `speechface` binary's commands.
 //!
 //! ```no_run
 //! use speechface::mfsc::MfscConfig;
-//! use speechface_host::{features, wav};
+//! use speechface_host::data::features;
+//! use speechface_host::io::wav;
 //!
 //! let audio = wav::read("tests/data/arctic_a0009.wav".as_ref())?;
 //! let feats = features::compute(&audio, &MfscConfig::grid(audio.sample_rate))?;
@@ -17,38 +30,22 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod animate;
-pub mod augment;
-pub mod card;
-pub mod cli;
+pub mod io;
+
+pub mod data;
+
+pub mod train;
+
 pub mod convert;
-pub mod corpus;
-pub mod demo;
-mod error;
-pub mod eval;
-pub mod features;
-pub mod labels;
-pub mod landmarks;
-pub mod live;
-pub mod lookahead;
+
 pub mod parity;
-pub mod plot;
-pub mod prepare;
-pub mod progress;
-pub mod render;
-pub mod report;
-pub mod runtime;
-pub mod shape;
-pub mod signing;
-pub mod speech_eval;
-#[cfg(feature = "train")]
-pub mod study;
-pub mod synth;
+
+pub mod animate;
+
+pub mod cli;
+
+mod error;
 #[cfg(test)]
 mod test_files;
-#[cfg(feature = "train")]
-pub mod train;
-pub mod visemes;
-pub mod wav;
 
 pub use error::Error;

@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use speechface::mfsc::MfscConfig;
-use speechface_host::{features, wav};
+use speechface_host::data::features;
+use speechface_host::io::wav;
 
 fn fixture(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -10,8 +10,9 @@ use std::time::{Duration, Instant};
 
 use speechface::animator::Viewport;
 use speechface::blendshapes::{COUNT, NAMES};
-use speechface_host::live::{self, Input, Options};
-use speechface_host::{runtime, wav};
+use speechface_host::animate::live::{self, Input, Options};
+use speechface_host::convert::runtime;
+use speechface_host::io::wav;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")

@@ -73,7 +73,7 @@ impl Model {
         let mut model = {
             let m = RtModel::from_bytes(&bytes)
                 .map_err(|e| value_error(format!("{where_}: the model file is refused: {e}")))?;
-            let req = speechface_host::runtime::requirements(&m)
+            let req = speechface_host::convert::runtime::requirements(&m)
                 .map_err(|e| value_error(format!("{where_}: {e}")))?;
             let cfg = m.mfsc_config();
             Model {
@@ -277,7 +277,8 @@ fn animate(
     phones: Option<PathBuf>,
 ) -> PyResult<Py<PyBytes>> {
     let floats = py.allow_threads(|| -> Result<Vec<f32>, String> {
-        use speechface_host::{labels, runtime, wav as wavs};
+        use speechface_host::convert::runtime;
+        use speechface_host::io::{labels, wav as wavs};
         let m = RtModel::from_bytes(&model.bytes).map_err(|e| e.to_string())?;
         let audio = wavs::read(&wav).map_err(|e| e.to_string())?;
         let events = match &phones {

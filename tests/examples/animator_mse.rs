@@ -10,8 +10,8 @@
 //! with landmarks.
 
 use speechface::animator::Viewport;
-use speechface_host::prepare::{Part, Prepared};
-use speechface_host::runtime::{animate, events};
+use speechface_host::convert::runtime::{animate, events};
+use speechface_host::data::prepare::{Part, Prepared};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -22,7 +22,7 @@ fn main() {
     let model = speechface::model::Model::from_bytes(&bytes).expect("a speechface model");
     let prepared = Prepared::read(std::path::Path::new(prepared)).expect("prepared data");
     let dir = std::path::Path::new(corpus);
-    let manifest = speechface_host::corpus::Manifest::read(dir).expect("a corpus");
+    let manifest = speechface_host::data::corpus::Manifest::read(dir).expect("a corpus");
     let (mut sum, mut frames, mut utterances) = (0f64, 0usize, 0usize);
     for u in prepared
         .data
@@ -36,7 +36,7 @@ fn main() {
             .position(|e| e.id == u.id)
             .unwrap_or_else(|| panic!("{} is not in the corpus", u.id));
         let c = manifest.load(dir, i).expect("an utterance");
-        let audio = speechface_host::wav::read(&c.audio_path).expect("a WAV file");
+        let audio = speechface_host::io::wav::read(&c.audio_path).expect("a WAV file");
         let ev = if model.arch().uses_phones() {
             events(&c.phones)
         } else {

@@ -8,8 +8,8 @@
 //! bits they pin: `SPEECHFACE_BLESS=1 cargo test -p speechface-tests --test animator_golden_bits`.
 
 use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
+use speechface_host::data::prepare::Prepared;
 use speechface_host::parity::BurnReference;
-use speechface_host::prepare::Prepared;
 use speechface_host::train::model::Arch;
 use speechface_host::train::training::{DeviceChoice, TrainOptions, train};
 use speechface_tests::fixtures::{self, tempdir};

@@ -13,7 +13,7 @@
 
 use speechface::animator::Viewport;
 use speechface::phones::Phone;
-use speechface_host::runtime::{FrontEnd, animate_front, events};
+use speechface_host::convert::runtime::{FrontEnd, animate_front, events};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -43,7 +43,7 @@ fn main() {
             "usage: MODEL.sfm --corpus DIR --speaker S"
         );
         let dir = std::path::Path::new(dir);
-        let manifest = speechface_host::corpus::Manifest::read(dir).expect("a corpus");
+        let manifest = speechface_host::data::corpus::Manifest::read(dir).expect("a corpus");
         for (i, u) in manifest.utterances.iter().enumerate() {
             if &u.speaker == speaker {
                 let u = manifest.load(dir, i).expect("an utterance");
@@ -60,7 +60,7 @@ fn main() {
     }
     let (mut sq, mut n, mut max) = (0f64, 0u64, 0f64);
     for (wav, ev) in &inputs {
-        let audio = speechface_host::wav::read(wav).expect("a WAV file");
+        let audio = speechface_host::io::wav::read(wav).expect("a WAV file");
         let run = |fe, m| {
             animate_front(fe, m, &audio, ev, Viewport::IDENTITY, 160, |_| {}).expect("animates")
         };

@@ -17,7 +17,7 @@ use speechface::model::{Model, Precision};
 use speechface::phones::Phone;
 use speechface::rig::{Rig, RigConfig, Servo};
 
-pub use speechface_host::runtime::FrontEnd;
+pub use speechface_host::convert::runtime::FrontEnd;
 
 use crate::{fnv1a64, runtime_mfsc};
 
@@ -42,19 +42,22 @@ pub fn model_bytes(name: &str) -> Vec<u8> {
 
 /// The demo public key the firmware checks the model's signature with.
 pub fn public_key() -> [u8; 32] {
-    speechface_host::signing::read_public_key(&root().join("firmware-example/signed/demo.public"))
-        .unwrap()
+    speechface_host::convert::signing::read_public_key(
+        &root().join("firmware-example/signed/demo.public"),
+    )
+    .unwrap()
 }
 
 /// The clip.
-pub fn clip() -> speechface_host::wav::Audio {
-    speechface_host::wav::read(&crate::data("arctic_a0009.wav")).unwrap()
+pub fn clip() -> speechface_host::io::wav::Audio {
+    speechface_host::io::wav::read(&crate::data("arctic_a0009.wav")).unwrap()
 }
 
 /// The clip's phone events (phone, start time in s), as `speechface animate` pushes them.
 pub fn events() -> Vec<(Phone, f64)> {
-    let segs = speechface_host::labels::read_any(&crate::data("arctic_a0009_phone.lab")).unwrap();
-    speechface_host::runtime::events(&segs)
+    let segs =
+        speechface_host::io::labels::read_any(&crate::data("arctic_a0009_phone.lab")).unwrap();
+    speechface_host::convert::runtime::events(&segs)
 }
 
 /// `firmware-example/src/events.rs`.
@@ -268,8 +271,8 @@ pub fn paper_expected_log(bytes: &[u8]) -> String {
 }
 
 /// The integer front-end's frames of the clip (`speechface::mfsc::MfscFixed`, GRID setting).
-pub fn fixed_mfsc(audio: &speechface_host::wav::Audio) -> Vec<Vec<f32>> {
-    let speechface_host::wav::Pcm::I16(samples) = &audio.pcm else {
+pub fn fixed_mfsc(audio: &speechface_host::io::wav::Audio) -> Vec<Vec<f32>> {
+    let speechface_host::io::wav::Pcm::I16(samples) = &audio.pcm else {
         panic!("the firmware's clip is 16-bit");
     };
     let mut m = speechface::mfsc::MfscFixed::<512>::new(&MfscConfig::grid(16_000)).unwrap();
@@ -284,10 +287,10 @@ pub fn fixed_mfsc(audio: &speechface_host::wav::Audio) -> Vec<Vec<f32>> {
 fn animation_log(
     s: &mut String,
     model: &Model<'_>,
-    audio: &speechface_host::wav::Audio,
+    audio: &speechface_host::io::wav::Audio,
     front_end: FrontEnd,
 ) {
-    let req = speechface_host::runtime::requirements(model).unwrap();
+    let req = speechface_host::convert::runtime::requirements(model).unwrap();
     writeln!(
         s,
         "animator: workspace {} B, lookahead {} frames ({} samples)",
@@ -301,7 +304,7 @@ fn animation_log(
     } else {
         Vec::new()
     };
-    let frames = speechface_host::runtime::animate_front(
+    let frames = speechface_host::convert::runtime::animate_front(
         front_end,
         model,
         audio,

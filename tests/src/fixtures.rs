@@ -105,7 +105,7 @@ pub fn grid_corpus(root: &Path) {
             std::fs::create_dir_all(root.join(d).join(spk)).unwrap();
         }
         for name in ["bbaf2n", "lgaz8p"] {
-            speechface_host::wav::write_i16(
+            speechface_host::io::wav::write_i16(
                 &root.join("audio_25k").join(spk).join(format!("{name}.wav")),
                 25_000,
                 &tone(25_000, 1.2, f0),
@@ -196,7 +196,7 @@ pub fn savee_corpus(root: &Path) {
     }
     let (_, rows) = carphone_lines();
     for name in ["a01", "n01", "su02"] {
-        speechface_host::wav::write_i16(
+        speechface_host::io::wav::write_i16(
             &root.join("AudioData/DC").join(format!("{name}.wav")),
             44_100,
             &tone(44_100, 1.0, 110.0),
@@ -232,7 +232,7 @@ pub struct PreparedGrid {
     /// The GRID-layout source folder it was imported from.
     pub src: PathBuf,
     /// The prepared data, as `prepare` returned it.
-    pub prepared: speechface_host::prepare::Prepared,
+    pub prepared: speechface_host::data::prepare::Prepared,
     /// Owns `src`, the imported corpus and `prep`; they go when this does.
     _root: Scratch,
 }
@@ -245,8 +245,8 @@ pub fn prepared_grid(name: &str) -> PreparedGrid {
 /// [`prepared_grid`] with windows shortened to a lookahead of `lookahead_ms`
 /// (`corpus prepare --lookahead-ms`).
 pub fn prepared_grid_with(name: &str, lookahead_ms: Option<f64>) -> PreparedGrid {
-    use speechface_host::corpus::import::{Format, ImportOptions, import};
-    use speechface_host::prepare::{PrepareOptions, prepare};
+    use speechface_host::data::corpus::import::{Format, ImportOptions, import};
+    use speechface_host::data::prepare::{PrepareOptions, prepare};
     let root = tempdir(name);
     let [src, corpus, prep] = ["src", "corpus", "prep"].map(|d| root.join(d));
     for d in [&src, &corpus, &prep] {

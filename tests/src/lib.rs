@@ -65,10 +65,12 @@ pub fn read_csv(path: &std::path::Path) -> Vec<Vec<f64>> {
 
 /// The samples of a fixture WAV as `f64` in `[-1, 1)`, with its rate.
 pub fn read_wav_f64(name: &str) -> (u32, Vec<f64>) {
-    let audio = speechface_host::wav::read(&data(name)).unwrap();
+    let audio = speechface_host::io::wav::read(&data(name)).unwrap();
     let x = match &audio.pcm {
-        speechface_host::wav::Pcm::I16(s) => s.iter().map(|&v| f64::from(v) / 32768.0).collect(),
-        speechface_host::wav::Pcm::F32(s) => s.iter().map(|&v| f64::from(v)).collect(),
+        speechface_host::io::wav::Pcm::I16(s) => {
+            s.iter().map(|&v| f64::from(v) / 32768.0).collect()
+        }
+        speechface_host::io::wav::Pcm::F32(s) => s.iter().map(|&v| f64::from(v)).collect(),
     };
     (audio.sample_rate, x)
 }

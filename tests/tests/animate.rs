@@ -5,10 +5,11 @@ use std::path::{Path, PathBuf};
 
 use speechface::landmarks::{INNER_LIP_BOTTOM, INNER_LIP_TOP, LIPS, NOSE};
 use speechface::model::{Arch, Model, Precision};
+use speechface_host::Error;
+use speechface_host::animate::visemes::{self, Source};
 use speechface_host::animate::{self, Options, Outputs};
-use speechface_host::labels::{self, PhoneSegment};
-use speechface_host::visemes::{self, Source};
-use speechface_host::{Error, demo, render};
+use speechface_host::animate::{demo, render};
+use speechface_host::io::labels::{self, PhoneSegment};
 use speechface_tests::data;
 use speechface_tests::fixtures::tempdir;
 
@@ -100,7 +101,7 @@ fn assert_lips_close(gaps: &[(f64, f64)], what: &str) {
 fn demo_animates_the_bundled_clip() {
     let out = tempdir("demo");
     let o = demo::run(&out, false).unwrap();
-    let audio = speechface_host::wav::read(&out.join("input").join(demo::CLIP_NAME)).unwrap();
+    let audio = speechface_host::io::wav::read(&out.join("input").join(demo::CLIP_NAME)).unwrap();
     let model = Model::from_bytes(demo::MODEL).unwrap();
     let cfg = model.mfsc_config();
     // One frame per started video frame of audio: r MFSC hops each.
@@ -596,7 +597,7 @@ fn the_shipped_models_match_their_cards() {
         );
         assert!(card.contains("synthetic"));
         assert!(card.contains("all bounds met"));
-        let req = speechface_host::runtime::requirements(&m).unwrap();
+        let req = speechface_host::convert::runtime::requirements(&m).unwrap();
         assert!(card.contains(&format!("{:.1} ms", req.lookahead_ms)));
         let ram = format!(
             "| RAM | {} bytes of animator workspace + {} bytes of animator state",
@@ -616,7 +617,7 @@ fn the_shipped_models_match_their_cards() {
 fn an_empty_recording_is_refused_as_features_refuses_it() {
     let out = tempdir("animate-empty");
     let wav = out.join("empty.wav");
-    speechface_host::wav::write_i16(&wav, 16_000, &[]).unwrap();
+    speechface_host::io::wav::write_i16(&wav, 16_000, &[]).unwrap();
     let e = run("tiny-audio.sfm", &wav, &Options::default(), &out.join("o")).unwrap_err();
     let text = e.to_string();
     assert!(
@@ -629,12 +630,12 @@ fn an_empty_recording_is_refused_as_features_refuses_it() {
 fn labels_past_the_audio_are_named_and_clipped_float_samples_noted() {
     let out = tempdir("animate-mismatch");
     // The labels of a0009 (3.1 s) against its first second only.
-    let audio = speechface_host::wav::read(&data("arctic_a0009.wav")).unwrap();
-    let speechface_host::wav::Pcm::I16(pcm) = &audio.pcm else {
+    let audio = speechface_host::io::wav::read(&data("arctic_a0009.wav")).unwrap();
+    let speechface_host::io::wav::Pcm::I16(pcm) = &audio.pcm else {
         panic!("16-bit")
     };
     let short = out.join("short.wav");
-    speechface_host::wav::write_i16(&short, 16_000, &pcm[..16_000]).unwrap();
+    speechface_host::io::wav::write_i16(&short, 16_000, &pcm[..16_000]).unwrap();
     let opts = Options {
         phones: Some(data("arctic_a0009_phone.lab")),
         no_video: true,
@@ -730,7 +731,7 @@ fn streamed_runs_write_the_same_files_and_keep_no_frames() {
     assert_eq!(doc["format"], "speechface-animation");
     // A refused input leaves no files behind.
     let empty = dir.join("empty.wav");
-    speechface_host::wav::write_i16(&empty, 16_000, &[]).unwrap();
+    speechface_host::io::wav::write_i16(&empty, 16_000, &[]).unwrap();
     let nothing = dir.join("nothing");
     let streamed_opts = Options {
         keep_frames: false,

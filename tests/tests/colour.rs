@@ -10,7 +10,7 @@ use speechface_host::convert::colour;
 use speechface_host::convert::{
     Calibration, ConvertError, FloatNet, Layers, Meta, PipelineParts, Quant, convert,
 };
-use speechface_host::prepare::Part;
+use speechface_host::data::prepare::Part;
 use speechface_tests::fixtures::prepared_grid;
 
 fn shipped(name: &str) -> Vec<u8> {
@@ -76,9 +76,10 @@ fn a_model_with_a_reference_is_version_3_and_animates_real_speech_differently_bu
     assert_eq!(m.blob(), plain.blob());
 
     let clip = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/realspeech/ps_goforward.wav");
-    let audio = speechface_host::wav::read(&clip).unwrap();
+    let audio = speechface_host::io::wav::read(&clip).unwrap();
     let run = |m: &Model<'_>| {
-        speechface_host::runtime::animate(m, &audio, &[], Viewport::IDENTITY, 160, |_| {}).unwrap()
+        speechface_host::convert::runtime::animate(m, &audio, &[], Viewport::IDENTITY, 160, |_| {})
+            .unwrap()
     };
     let (a, b) = (run(&plain), run(&m));
     assert_eq!(a.len(), b.len());

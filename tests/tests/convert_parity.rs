@@ -5,8 +5,8 @@
 
 use speechface::model::{Arch, Model, Precision};
 use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
+use speechface_host::data::prepare::Prepared;
 use speechface_host::parity::{self, BurnReference};
-use speechface_host::prepare::Prepared;
 use speechface_host::train::model::Arch as TrainArch;
 use speechface_host::train::training::{DeviceChoice, TrainOptions, train};
 use speechface_tests::fixtures::{self, tempdir};

@@ -2,11 +2,11 @@
 //! GRID-layout corpus.
 
 use speechface::landmarks::{INNER_LIP_BOTTOM, INNER_LIP_TOP};
-use speechface_host::corpus::Manifest;
-use speechface_host::corpus::import::{Format, ImportOptions, import};
-use speechface_host::labels;
-use speechface_host::synth::Rest;
-use speechface_host::synth::recordings::faces_for_recordings;
+use speechface_host::data::corpus::Manifest;
+use speechface_host::data::corpus::import::{Format, ImportOptions, import};
+use speechface_host::data::synth::Rest;
+use speechface_host::data::synth::recordings::faces_for_recordings;
+use speechface_host::io::labels;
 use speechface_tests::data;
 use speechface_tests::fixtures::tempdir;
 

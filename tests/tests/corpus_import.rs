@@ -1,9 +1,9 @@
 //! Importers on small fixtures in GRID's, SAVEE's and a plain folder's own layouts.
 
 use speechface::phones::Phone;
-use speechface_host::corpus::import::{Format, ImportOptions, import};
-use speechface_host::corpus::{Emotion, Manifest};
-use speechface_host::landmarks;
+use speechface_host::data::corpus::import::{Format, ImportOptions, import};
+use speechface_host::data::corpus::{Emotion, Manifest};
+use speechface_host::io::landmarks;
 use speechface_tests::fixtures::{self, tempdir};
 
 #[test]

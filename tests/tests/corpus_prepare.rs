@@ -1,8 +1,8 @@
 //! `corpus prepare` on imported fixtures: shape model, z-scored features, windows, split.
 
 use speechface::phones::{PHONE_COUNT, Phone};
-use speechface_host::corpus::import::{Format, ImportOptions, import};
-use speechface_host::prepare::{Part, PrepareOptions, Prepared, prepare};
+use speechface_host::data::corpus::import::{Format, ImportOptions, import};
+use speechface_host::data::prepare::{Part, PrepareOptions, Prepared, prepare};
 use speechface_tests::fixtures::{self, tempdir};
 
 #[test]
@@ -64,7 +64,7 @@ fn grid_fixture_prepares_with_a_speaker_split() {
             .iter()
             .map(|&x| f64::from(x))
             .collect();
-        worst = worst.max(speechface_host::shape::landmark_mse(&x, &truth));
+        worst = worst.max(speechface_host::data::shape::landmark_mse(&x, &truth));
     }
     assert!(worst < 1.0, "per-landmark reconstruction error {worst} px²");
 }
@@ -76,7 +76,7 @@ fn mixed_sample_rates_are_refused() {
     let spk = src.join("other");
     std::fs::create_dir_all(&spk).unwrap();
     let audio: Vec<i16> = (0..25_000 * 3).map(|n| ((n % 100) * 50) as i16).collect();
-    speechface_host::wav::write_i16(&spk.join("x.wav"), 25_000, &audio).unwrap();
+    speechface_host::io::wav::write_i16(&spk.join("x.wav"), 25_000, &audio).unwrap();
     std::fs::write(spk.join("x.tsv"), "0.0 3.0 SIL\n").unwrap();
     fixtures::write_dlib_csv(&spk.join("x.landmarks.csv"), 75, &[]);
     let corpus = tempdir("prep-mixed-corpus");
@@ -105,7 +105,7 @@ fn one_reader_checks_every_pipeline_json_s_version() {
     let g = speechface_tests::fixtures::prepared_grid("pipeline-reader");
     let file = g.prep.join("pipeline.json");
     // A folder or the file itself, through the converter's reader too.
-    let p = speechface_host::prepare::Pipeline::read(&g.prep).unwrap();
+    let p = speechface_host::data::prepare::Pipeline::read(&g.prep).unwrap();
     assert_eq!(p, g.prepared.pipeline);
     assert_eq!(speechface_host::convert::read_pipeline(&file).unwrap(), p);
     // Another version is refused wherever the file is read, naming it and the fix.
@@ -117,7 +117,7 @@ fn one_reader_checks_every_pipeline_json_s_version() {
         speechface_host::convert::read_pipeline(&g.prep)
             .unwrap_err()
             .to_string(),
-        speechface_host::prepare::Prepared::read(&g.prep)
+        speechface_host::data::prepare::Prepared::read(&g.prep)
             .unwrap_err()
             .to_string(),
     ] {
@@ -139,8 +139,8 @@ fn one_reader_checks_every_pipeline_json_s_version() {
 
 #[test]
 fn the_paper_s_split_holds_out_utterances_of_every_speaker() {
-    use speechface_host::corpus::import::{Format, ImportOptions, import};
-    use speechface_host::prepare::{Part, PrepareOptions, SplitBy, prepare};
+    use speechface_host::data::corpus::import::{Format, ImportOptions, import};
+    use speechface_host::data::prepare::{Part, PrepareOptions, SplitBy, prepare};
     let root = speechface_tests::fixtures::tempdir("prepare-paper-split");
     let [src, corpus, prep] = ["src", "corpus", "prep"].map(|d| root.join(d));
     speechface_tests::fixtures::grid_corpus(&src);
@@ -185,7 +185,7 @@ fn the_paper_s_split_holds_out_utterances_of_every_speaker() {
         assert_eq!(test, 1, "{s}");
     }
     // Recorded in pipeline.json and read back.
-    let again = speechface_host::prepare::Prepared::read(&prep).unwrap();
+    let again = speechface_host::data::prepare::Prepared::read(&prep).unwrap();
     assert_eq!(again.pipeline.split.by, half);
     // Held-out speakers and a within-speaker split do not mix.
     let both = PrepareOptions {

@@ -8,11 +8,11 @@ use std::path::Path;
 use speechface::landmarks::{
     INNER_LIP_BOTTOM, INNER_LIP_TOP, MOUTH_CORNER_LEFT, MOUTH_CORNER_RIGHT,
 };
-use speechface_host::augment::{AugmentOptions, Parts};
-use speechface_host::corpus::import::{Format, ImportOptions, import};
-use speechface_host::corpus::{Emotion, Manifest};
-use speechface_host::prepare::{Part, PrepareOptions, prepare};
-use speechface_host::synth::{Preset, SynthOptions, Text, synth};
+use speechface_host::data::augment::{AugmentOptions, Parts};
+use speechface_host::data::corpus::import::{Format, ImportOptions, import};
+use speechface_host::data::corpus::{Emotion, Manifest};
+use speechface_host::data::prepare::{Part, PrepareOptions, prepare};
+use speechface_host::data::synth::{Preset, SynthOptions, Text, synth};
 use speechface_tests::fixtures::tempdir;
 
 fn opts(preset: Preset, speakers: usize, sentences: usize, seed: u64) -> SynthOptions {
@@ -21,7 +21,7 @@ fn opts(preset: Preset, speakers: usize, sentences: usize, seed: u64) -> SynthOp
         speakers,
         sentences,
         text: Text::Grid,
-        rest: speechface_host::synth::Rest::Relaxed,
+        rest: speechface_host::data::synth::Rest::Relaxed,
         seed,
         jobs: 2,
         progress: false,
@@ -118,7 +118,7 @@ fn grid_preset_imports_and_prepares() {
     )
     .unwrap();
     assert_eq!(augmented.pipeline.augment, Some(augment));
-    let ids = |p: &speechface_host::prepare::Prepared, part| -> Vec<String> {
+    let ids = |p: &speechface_host::data::prepare::Prepared, part| -> Vec<String> {
         p.data
             .utterances
             .iter()
@@ -154,7 +154,7 @@ fn grid_preset_imports_and_prepares() {
     assert_eq!(augmented.pipeline.shape, prepared.pipeline.shape);
     // Digital silence sits at ln(1e-10) = -23.03 in every band: the clean training speech has
     // it (Festival's pauses), the augmented has a noise floor instead.
-    let lowest = |p: &speechface_host::prepare::Prepared| -> f32 {
+    let lowest = |p: &speechface_host::data::prepare::Prepared| -> f32 {
         let z = &p.pipeline.zscore;
         let bands = z.mean.len();
         p.data
@@ -266,7 +266,7 @@ fn utterance_stats(corpus: &Path, m: &Manifest, i: usize) -> (Vec<f64>, Vec<f64>
         let mid = 0.5 * (s[INNER_LIP_BOTTOM][1] + s[INNER_LIP_TOP][1]);
         corners.push((mid - 0.5 * (s[MOUTH_CORNER_LEFT][1] + s[MOUTH_CORNER_RIGHT][1])) / width);
         phones.push(
-            speechface_host::labels::phone_at(&u.phones, (f as f64 + 0.5) / fps)
+            speechface_host::io::labels::phone_at(&u.phones, (f as f64 + 0.5) / fps)
                 .name()
                 .to_owned(),
         );
@@ -329,9 +329,10 @@ fn lips_close_on_bilabials_and_emotions_show_in_face_and_voice() {
     let audio = |e: Emotion| {
         let (mut secs, mut energy, mut n) = (0.0, 0.0, 0usize);
         for &i in &by_emotion[&e] {
-            let a = speechface_host::wav::read(&m.load(&corpus, i).unwrap().audio_path).unwrap();
+            let a =
+                speechface_host::io::wav::read(&m.load(&corpus, i).unwrap().audio_path).unwrap();
             secs += a.seconds();
-            if let speechface_host::wav::Pcm::I16(s) = &a.pcm {
+            if let speechface_host::io::wav::Pcm::I16(s) = &a.pcm {
                 energy += s.iter().map(|&v| f64::from(v).powi(2)).sum::<f64>();
                 n += s.len();
             }

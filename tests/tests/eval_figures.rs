@@ -1,7 +1,7 @@
 //! Evaluation figures on known predictions give known values.
 
-use speechface_host::eval::{evaluate, truth_windows};
-use speechface_host::prepare::Part;
+use speechface_host::data::prepare::Part;
+use speechface_host::train::eval::{evaluate, truth_windows};
 use speechface_tests::fixtures;
 
 #[test]

@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use speechface_host::speech_eval::{self, Figures};
+use speechface_host::animate::speech_eval::{self, Figures};
 use speechface_tests::data;
 use speechface_tests::fixtures::tempdir;
 
@@ -144,7 +144,8 @@ fn the_lookahead_curve_orders_models_by_their_lookahead() {
     let models = [model("tiny-multimodal.sfm"), model("tiny-audio.sfm")];
     let synthetic = [report("mm", 2.0, 0.8), report("audio", 2.4, 0.9)];
     let curve =
-        speechface_host::lookahead::run(&models, &clips(), &synthetic, &out.join("c")).unwrap();
+        speechface_host::animate::lookahead::run(&models, &clips(), &synthetic, &out.join("c"))
+            .unwrap();
     // Sorted by the lookahead the animator waits for: the audio model's centred 28,11,1 windows
     // (127.5 ms) before the multimodal one's (287.5 ms, its windows reach further).
     let ms: Vec<f64> = curve.points.iter().map(|p| p.lookahead_ms).collect();
@@ -165,13 +166,13 @@ fn the_lookahead_curve_orders_models_by_their_lookahead() {
         curve.markdown()
     );
     // One synthetic report per model, or none; a file that is not `eval`'s is named.
-    let e = speechface_host::lookahead::curve(&models, &clips(), &synthetic[..1])
+    let e = speechface_host::animate::lookahead::curve(&models, &clips(), &synthetic[..1])
         .unwrap_err()
         .to_string();
     assert!(e.contains("1 synthetic reports for 2 models"), "{e}");
     let bad = out.join("bad.json");
     std::fs::write(&bad, "{}").unwrap();
-    let e = speechface_host::lookahead::curve(&models[..1], &clips(), &[bad])
+    let e = speechface_host::animate::lookahead::curve(&models[..1], &clips(), &[bad])
         .unwrap_err()
         .to_string();
     assert!(

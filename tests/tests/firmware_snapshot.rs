@@ -101,7 +101,7 @@ fn the_firmware_s_signed_models_are_the_shipped_ones_signed_with_the_demo_key() 
     let dir = root().join("firmware-example/signed");
     for name in MODELS {
         let shipped = std::fs::read(root().join("models").join(name)).unwrap();
-        let signed = speechface_host::signing::sign(
+        let signed = speechface_host::convert::signing::sign(
             &shipped,
             std::path::Path::new(name),
             &dir.join("demo.secret"),
@@ -112,7 +112,7 @@ fn the_firmware_s_signed_models_are_the_shipped_ones_signed_with_the_demo_key() 
             committed == signed,
             "firmware-example/signed/{name} is stale: run firmware-example/signed/sign.sh"
         );
-        speechface_host::signing::verify(
+        speechface_host::convert::signing::verify(
             &committed,
             std::path::Path::new(name),
             &dir.join("demo.public"),

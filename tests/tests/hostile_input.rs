@@ -10,7 +10,7 @@ use std::path::Path;
 use speechface::animator::{AnimFrame, Animator};
 use speechface::mfsc::{self, ENERGY_FLOOR, MfscConfig, Samples};
 use speechface::model::Model;
-use speechface_host::{labels, wav};
+use speechface_host::io::{labels, wav};
 use speechface_tests::data;
 
 /// A small deterministic generator (the same LCG as the runtime's tests).

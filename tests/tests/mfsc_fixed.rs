@@ -17,8 +17,8 @@ fn clips() -> Vec<(String, Vec<i16>)> {
     names.push(speechface_tests::data("arctic_a0009.wav"));
     names.push(speechface_tests::data("arctic_a0007.wav"));
     for p in names {
-        let audio = speechface_host::wav::read(&p).unwrap();
-        let speechface_host::wav::Pcm::I16(samples) = audio.pcm else {
+        let audio = speechface_host::io::wav::read(&p).unwrap();
+        let speechface_host::io::wav::Pcm::I16(samples) = audio.pcm else {
             panic!("{}: the bundled clips are 16-bit", p.display());
         };
         out.push((
@@ -196,7 +196,7 @@ fn silence_and_hostile_samples_give_the_floor_or_finite_values() {
 #[test]
 fn the_shipped_models_move_the_landmarks_by_a_fraction_of_a_pixel_with_the_integer_front_end() {
     use speechface::animator::Viewport;
-    use speechface_host::runtime::{FrontEnd, animate_front, events};
+    use speechface_host::convert::runtime::{FrontEnd, animate_front, events};
     let mut worst = 0f32;
     for name in [
         "tiny-audio.sfm",
@@ -216,14 +216,14 @@ fn the_shipped_models_move_the_landmarks_by_a_fraction_of_a_pixel_with_the_integ
         wavs.sort();
         wavs.push(speechface_tests::data("arctic_a0009.wav"));
         for wav in wavs {
-            let audio = speechface_host::wav::read(&wav).unwrap();
+            let audio = speechface_host::io::wav::read(&wav).unwrap();
             let ev = if model.arch().uses_phones() {
                 let labels = if wav.ends_with("arctic_a0009.wav") {
                     speechface_tests::data("arctic_a0009_phone.lab")
                 } else {
                     wav.with_extension("phones.tsv")
                 };
-                events(&speechface_host::labels::read_any(&labels).unwrap())
+                events(&speechface_host::io::labels::read_any(&labels).unwrap())
             } else {
                 Vec::new()
             };

@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 
 use speechface::mfsc::MfscConfig;
-use speechface_host::wav;
+use speechface_host::io::wav;
 use speechface_tests::{check_golden, data, fnv1a64, runtime_mfsc};
 
 fn render(wav_name: &str, label: &str, config: &MfscConfig) -> String {

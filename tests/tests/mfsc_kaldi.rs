@@ -4,7 +4,7 @@
 //! and docs/mfsc.md); what remains is float32 arithmetic in two different FFTs.
 
 use speechface::mfsc::{ENERGY_FLOOR, MfscConfig};
-use speechface_host::wav;
+use speechface_host::io::wav;
 use speechface_tests::{data, read_csv, runtime_mfsc};
 
 fn compare(wav_name: &str, golden: &str, config: MfscConfig) {

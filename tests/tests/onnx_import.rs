@@ -7,8 +7,8 @@
 use speechface::model::{Arch, Model};
 use speechface_host::convert::onnx::{TractModel, import};
 use speechface_host::convert::{self, Calibration, Meta, PipelineParts, Quant};
+use speechface_host::data::prepare::Prepared;
 use speechface_host::parity;
-use speechface_host::prepare::Prepared;
 use speechface_tests::{data, fixtures};
 
 struct Io {

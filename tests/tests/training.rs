@@ -4,7 +4,7 @@
 #![cfg(feature = "train")]
 
 use burn::prelude::*;
-use speechface_host::prepare::{Part, Prepared};
+use speechface_host::data::prepare::{Part, Prepared};
 use speechface_host::train::data::batch;
 use speechface_host::train::inference::Run;
 use speechface_host::train::model::Arch;
@@ -138,17 +138,17 @@ fn the_quick_study_runs_end_to_end() {
     let _turn = exclusive();
     // synthesise → import → prepare → train the three networks → evaluate, on both presets.
     let out = tempdir("study-quick");
-    let opts = speechface_host::study::StudyOptions {
+    let opts = speechface_host::train::study::StudyOptions {
         preset: "tiny".into(),
         epochs: 2,
         samples_per_epoch: Some(2048),
         quick: true,
         seed: 2,
         seeds: 1,
-        protocol: speechface_host::study::Protocol::Speakers,
+        protocol: speechface_host::train::study::Protocol::Speakers,
         progress: false,
     };
-    let table = speechface_host::study::run(&out, &opts).unwrap();
+    let table = speechface_host::train::study::run(&out, &opts).unwrap();
     for arch in ["text", "speech", "multimodal"] {
         assert!(
             table.lines().any(|l| l.starts_with(&format!("| {arch} |"))),
@@ -157,7 +157,7 @@ fn the_quick_study_runs_end_to_end() {
     }
     for name in ["grid", "savee"] {
         let text = std::fs::read_to_string(out.join(name).join("report.json")).unwrap();
-        let report: speechface_host::report::Report = serde_json::from_str(&text).unwrap();
+        let report: speechface_host::train::report::Report = serde_json::from_str(&text).unwrap();
         assert_eq!(report.split, "test");
         assert_eq!(report.rows.len(), 3);
         for r in &report.rows {

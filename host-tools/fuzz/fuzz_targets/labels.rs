@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
-use speechface_host::labels;
+use speechface_host::io::labels;
 
 const NAMES: [&str; 4] = ["x.TextGrid", "x.lab", "x.segs", "x.tsv"];
 

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use libfuzzer_sys::fuzz_target;
 use speechface::mfsc::{self, ENERGY_FLOOR, MfscConfig};
-use speechface_host::wav;
+use speechface_host::io::wav;
 
 fuzz_target!(|data: &[u8]| {
     match wav::parse(data, Path::new("fuzz.wav")) {

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use super::{CliError, parse_frame};
-use crate::runtime::FrontEnd;
-use crate::visemes::Source;
+use crate::animate::visemes::Source;
+use crate::convert::runtime::FrontEnd;
 
 /// The flags of `speechface animate`.
 #[derive(clap::Args, Debug, Clone, PartialEq)]
@@ -69,7 +69,7 @@ impl AnimateArgs {
 
     /// Animates the WAV file into `--out` and prints the summary.
     pub fn run(self) -> Result<(), CliError> {
-        let bytes = crate::runtime::read_model(&self.model)?;
+        let bytes = crate::convert::runtime::read_model(&self.model)?;
         let o = crate::animate::run(&bytes, &self.model, &self.input, &self.options(), &self.out)?;
         print!("{}", o.summary());
         Ok(())

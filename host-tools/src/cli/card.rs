@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::{CliError, write_file};
-use crate::card;
+use crate::animate::card;
 
 /// The flags of `speechface card`.
 #[derive(clap::Args, Debug, Clone, PartialEq)]
@@ -46,7 +46,7 @@ impl CardArgs {
             .as_ref()
             .map(|c| card::read_json(c))
             .transpose()?;
-        let bytes = crate::runtime::read_model(&self.model)?;
+        let bytes = crate::convert::runtime::read_model(&self.model)?;
         let file_name = file_name_of(&self.model);
         let text = card::write(&card::Sources {
             file_name: &file_name,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Subcommand;
 
 use super::{CliError, ImportFormat, RestArg, SynthPreset, SynthText};
-use crate::corpus::{Emotion, import};
+use crate::data::corpus::{Emotion, import};
 
 /// The flags of `speechface corpus`: which corpus command.
 #[derive(clap::Args, Debug, Clone, PartialEq)]
@@ -193,9 +193,9 @@ impl SynthPreset {
 
 impl SynthArgs {
     /// The synthesis options these flags ask for (with a progress display).
-    pub fn options(&self) -> crate::synth::SynthOptions {
+    pub fn options(&self) -> crate::data::synth::SynthOptions {
         let (default_speakers, default_sentences) = self.preset.default_counts();
-        crate::synth::SynthOptions {
+        crate::data::synth::SynthOptions {
             preset: self.preset.into(),
             speakers: self.speakers.unwrap_or(default_speakers),
             sentences: self.sentences.unwrap_or(default_sentences),
@@ -212,7 +212,7 @@ impl SynthArgs {
         let opts = self.options();
         let out = &self.out;
         let start = std::time::Instant::now();
-        let r = crate::synth::synth(out, &opts)?;
+        let r = crate::data::synth::synth(out, &opts)?;
         println!(
             "synthesised {} utterances ({:.1} min of speech) of {} speakers in {:.0} s into {}",
             r.utterances,
@@ -254,7 +254,7 @@ impl FacesArgs {
     /// next step.
     pub fn run(self) -> Result<(), CliError> {
         let out = &self.out;
-        let r = crate::synth::recordings::faces_for_recordings(
+        let r = crate::data::synth::recordings::faces_for_recordings(
             &self.clips,
             out,
             self.seed,
@@ -278,7 +278,7 @@ impl FacesArgs {
     }
 }
 
-/// `corpus prepare --split`: how the corpus is split ([`crate::prepare::SplitBy`]).
+/// `corpus prepare --split`: how the corpus is split ([`crate::data::prepare::SplitBy`]).
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SplitArg {
     /// Whole speakers held out.
@@ -299,7 +299,7 @@ pub struct PrepareArgs {
     pub ratio: Option<u32>,
     /// Windows r·Ka,Kp,Kv (default: 28,11,5 at 25 fps; 30,7,3 at 60 fps).
     #[arg(long)]
-    pub windows: Option<crate::prepare::Windows>,
+    pub windows: Option<crate::data::prepare::Windows>,
     /// Live models: keep the windows' past parts but only as much future as a lookahead
     /// of at most this many ms allows (at least the analysis window's 7.5 ms overhang at
     /// 25 fps); the output window then lies wholly after its centre.
@@ -332,7 +332,7 @@ pub struct PrepareArgs {
     /// `none`, a list of reverb, noise, channel, gain, floor, or `all,-STAGE` (validation
     /// and test speakers stay clean).
     #[arg(long, default_value = "none")]
-    pub augment: crate::augment::Parts,
+    pub augment: crate::data::augment::Parts,
     /// Augmented copies of each training utterance (they replace the clean one).
     #[arg(long, default_value_t = 2)]
     pub augment_copies: usize,
@@ -346,10 +346,10 @@ pub struct PrepareArgs {
 
 impl PrepareArgs {
     /// The augmentation these flags ask for: none unless `--augment` names a stage.
-    pub fn augment_options(&self) -> Option<crate::augment::AugmentOptions> {
+    pub fn augment_options(&self) -> Option<crate::data::augment::AugmentOptions> {
         self.augment
             .any()
-            .then_some(crate::augment::AugmentOptions {
+            .then_some(crate::data::augment::AugmentOptions {
                 parts: self.augment,
                 copies: self.augment_copies,
                 seed: self.augment_seed,
@@ -357,16 +357,16 @@ impl PrepareArgs {
     }
 
     /// The preparation options these flags ask for (with a progress display).
-    pub fn options(&self) -> crate::prepare::PrepareOptions {
-        crate::prepare::PrepareOptions {
+    pub fn options(&self) -> crate::data::prepare::PrepareOptions {
+        crate::data::prepare::PrepareOptions {
             ratio: self.ratio,
             windows: self.windows,
             lookahead_ms: self.lookahead_ms,
             val_speakers: self.val_speakers,
             test_speakers: self.test_speakers,
             split: match self.split {
-                SplitArg::Speakers => crate::prepare::SplitBy::Speakers,
-                SplitArg::Utterances => crate::prepare::SplitBy::paper(self.split_seed),
+                SplitArg::Speakers => crate::data::prepare::SplitBy::Speakers,
+                SplitArg::Utterances => crate::data::prepare::SplitBy::paper(self.split_seed),
             },
             variance: self.variance,
             max_components: self.max_components,
@@ -379,7 +379,7 @@ impl PrepareArgs {
     /// Prepares the corpus into `--out`, plots the shape modes and prints the shape model, the
     /// split and the windows.
     pub fn run(self) -> Result<(), CliError> {
-        use crate::prepare::{Part, prepare};
+        use crate::data::prepare::{Part, prepare};
         let out = &self.out;
         let p = prepare(&self.dir, out, &self.options())?;
         let s = &p.pipeline.shape;
@@ -391,7 +391,7 @@ impl PrepareArgs {
             100.0 * self.variance,
             s.components_needed
         );
-        if let crate::prepare::SplitBy::Utterances { seed, test, val } = split.by {
+        if let crate::data::prepare::SplitBy::Utterances { seed, test, val } = split.by {
             println!(
                 "split within speakers (seed {seed}): {:.0} % of each speaker's utterances for test, {:.0} % for validation",
                 100.0 * test,
@@ -412,7 +412,7 @@ impl PrepareArgs {
             );
         }
         let fig = out.join("shape_modes.png");
-        crate::plot::shape_modes(s, &fig)?;
+        crate::animate::plot::shape_modes(s, &fig)?;
         println!(
             "plot of the mean shape and the first modes: {}",
             fig.display()
@@ -420,7 +420,7 @@ impl PrepareArgs {
         let w = p.pipeline.windows;
         let r = p.pipeline.mfsc.ratio as usize;
         let f = w.futures(r);
-        let (hop_ms, overhang_ms) = crate::prepare::geometry_ms(
+        let (hop_ms, overhang_ms) = crate::data::prepare::geometry_ms(
             &p.pipeline.mfsc.config().geometry()?,
             p.pipeline.mfsc.sample_rate,
         );
@@ -547,7 +547,7 @@ mod tests {
         assert_eq!(got, CorpusCommand::Synth(want.clone()));
         let o = want.options();
         assert_eq!((o.speakers, o.sentences), (8, 200));
-        assert_eq!(o.preset, crate::synth::Preset::Grid);
+        assert_eq!(o.preset, crate::data::synth::Preset::Grid);
         assert!(o.progress);
         let CorpusCommand::Synth(a) = corpus(&[
             "synth", "--out", "S", "--preset", "savee", "--text", "varied", "--rest", "closed",
@@ -558,8 +558,8 @@ mod tests {
         };
         let o = a.options();
         assert_eq!((o.speakers, o.sentences), (4, 105));
-        assert_eq!(o.text, crate::synth::Text::Varied);
-        assert_eq!(o.rest, crate::synth::Rest::Closed);
+        assert_eq!(o.text, crate::data::synth::Text::Varied);
+        assert_eq!(o.rest, crate::data::synth::Rest::Closed);
         assert_eq!((o.seed, o.jobs), (4, 1));
         let CorpusCommand::Synth(a) = corpus(&[
             "synth",
@@ -653,7 +653,7 @@ mod tests {
         let o = a.options();
         assert!(o.speaker_norm && o.progress);
         assert_eq!(o.augment, None);
-        assert_eq!(o.split, crate::prepare::SplitBy::Speakers);
+        assert_eq!(o.split, crate::data::prepare::SplitBy::Speakers);
         let CorpusCommand::Prepare(a) = corpus(&[
             "prepare",
             "C",
@@ -667,7 +667,7 @@ mod tests {
         .unwrap() else {
             panic!("not prepare")
         };
-        assert_eq!(a.options().split, crate::prepare::SplitBy::paper(7));
+        assert_eq!(a.options().split, crate::data::prepare::SplitBy::paper(7));
         let e = corpus(&["prepare", "C", "--out", "P", "--split", "frames"]).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::InvalidValue);
         assert_eq!((o.variance, o.max_components), (0.98, 40));
@@ -714,7 +714,7 @@ mod tests {
         assert!(!o.speaker_norm);
         assert_eq!(
             o.augment,
-            Some(crate::augment::AugmentOptions {
+            Some(crate::data::augment::AugmentOptions {
                 parts: "all".parse().unwrap(),
                 copies: 3,
                 seed: 5,

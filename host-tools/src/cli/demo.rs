@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::CliError;
-use crate::demo;
+use crate::animate::demo;
 
 /// The flags of `speechface demo`.
 #[derive(clap::Args, Debug, Clone, PartialEq)]

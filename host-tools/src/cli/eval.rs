@@ -20,7 +20,7 @@ pub struct EvalArgs {
 impl EvalArgs {
     /// Evaluates the runs, writes OUT.json and OUT.md and prints the Markdown.
     pub fn run(self) -> Result<(), CliError> {
-        let report = crate::study::evaluate_runs(&self.prepared, &self.runs)?;
+        let report = crate::train::study::evaluate_runs(&self.prepared, &self.runs)?;
         report.write(&self.out)?;
         print!("{}", report.markdown());
         println!(

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use speechface::mfsc::MfscConfig;
 
 use super::CliError;
-use crate::{features, wav};
+use crate::data::features;
+use crate::io::wav;
 
 /// The flags of `speechface features`.
 #[derive(clap::Args, Debug, Clone, PartialEq)]

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use super::CliError;
-use crate::live;
+use crate::animate::live;
 
 /// The `input` that means standard input (raw signed 16-bit little-endian mono PCM).
 pub const STDIN_INPUT: &str = "-";

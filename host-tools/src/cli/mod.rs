@@ -4,6 +4,9 @@
 //!
 //! The binary only parses and calls [`run`]; the tests parse argument lists with
 //! [`clap::Parser::try_parse_from`] and call the helpers directly.
+//!
+//! # This stage
+//! Stage 7 of the host tools, the last: the commands call into every stage before it.
 
 use std::path::Path;
 
@@ -166,11 +169,11 @@ pub enum SynthPreset {
     Savee,
 }
 
-impl From<SynthPreset> for crate::synth::Preset {
+impl From<SynthPreset> for crate::data::synth::Preset {
     fn from(p: SynthPreset) -> Self {
         match p {
-            SynthPreset::Grid => crate::synth::Preset::Grid,
-            SynthPreset::Savee => crate::synth::Preset::Savee,
+            SynthPreset::Grid => crate::data::synth::Preset::Grid,
+            SynthPreset::Savee => crate::data::synth::Preset::Savee,
         }
     }
 }
@@ -186,11 +189,11 @@ pub enum RestArg {
     Closed,
 }
 
-impl From<RestArg> for crate::synth::Rest {
+impl From<RestArg> for crate::data::synth::Rest {
     fn from(r: RestArg) -> Self {
         match r {
-            RestArg::Relaxed => crate::synth::Rest::Relaxed,
-            RestArg::Closed => crate::synth::Rest::Closed,
+            RestArg::Relaxed => crate::data::synth::Rest::Relaxed,
+            RestArg::Closed => crate::data::synth::Rest::Closed,
         }
     }
 }
@@ -209,12 +212,12 @@ pub enum SynthText {
     Mixed,
 }
 
-impl From<SynthText> for crate::synth::Text {
+impl From<SynthText> for crate::data::synth::Text {
     fn from(t: SynthText) -> Self {
         match t {
-            SynthText::Grid => crate::synth::Text::Grid,
-            SynthText::Varied => crate::synth::Text::Varied,
-            SynthText::Mixed => crate::synth::Text::Mixed,
+            SynthText::Grid => crate::data::synth::Text::Grid,
+            SynthText::Varied => crate::data::synth::Text::Varied,
+            SynthText::Mixed => crate::data::synth::Text::Mixed,
         }
     }
 }
@@ -233,9 +236,9 @@ pub enum ImportFormat {
     Folder,
 }
 
-impl From<ImportFormat> for crate::corpus::import::Format {
+impl From<ImportFormat> for crate::data::corpus::import::Format {
     fn from(f: ImportFormat) -> Self {
-        use crate::corpus::import::Format;
+        use crate::data::corpus::import::Format;
         match f {
             ImportFormat::Grid => Format::Grid,
             ImportFormat::Savee => Format::Savee,
@@ -286,8 +289,8 @@ mod tests {
 
     #[test]
     fn value_enums_map_onto_the_library() {
-        use crate::corpus::import::Format;
-        use crate::synth::{Preset, Rest, Text};
+        use crate::data::corpus::import::Format;
+        use crate::data::synth::{Preset, Rest, Text};
         assert_eq!(Preset::from(SynthPreset::Grid), Preset::Grid);
         assert_eq!(Preset::from(SynthPreset::Savee), Preset::Savee);
         assert_eq!(Rest::from(RestArg::Relaxed), Rest::Relaxed);

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::{CliError, write_file};
-use crate::{runtime, signing};
+use crate::convert::{runtime, signing};
 
 /// The flags of `speechface keygen`.
 #[derive(clap::Args, Debug, Clone, PartialEq)]

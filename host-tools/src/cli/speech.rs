@@ -20,7 +20,7 @@ pub struct EvalSpeechArgs {
 impl EvalSpeechArgs {
     /// Measures the model on the clips, writes the report into `--out` and prints it.
     pub fn run(self) -> Result<(), CliError> {
-        let o = crate::speech_eval::run(&self.model, &self.clips, &self.out, true)?;
+        let o = crate::animate::speech_eval::run(&self.model, &self.clips, &self.out, true)?;
         print!("{}", o.markdown());
         println!("\nwrote {}", self.out.display());
         Ok(())
@@ -48,7 +48,8 @@ pub struct LookaheadCurveArgs {
 impl LookaheadCurveArgs {
     /// Measures each model, writes the curve into `--out` and prints its table.
     pub fn run(self) -> Result<(), CliError> {
-        let c = crate::lookahead::run(&self.models, &self.clips, &self.synthetic, &self.out)?;
+        let c =
+            crate::animate::lookahead::run(&self.models, &self.clips, &self.synthetic, &self.out)?;
         print!("{}", c.markdown());
         println!("\nwrote {}", self.out.display());
         Ok(())

@@ -35,7 +35,7 @@ pub struct StudyArgs {
     pub protocol: ProtocolArg,
 }
 
-/// `study --protocol` ([`crate::study::Protocol`]).
+/// `study --protocol` ([`crate::train::study::Protocol`]).
 #[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ProtocolArg {
     /// Speakers held out.
@@ -48,8 +48,8 @@ pub enum ProtocolArg {
 
 impl StudyArgs {
     /// The study's options (with a progress display).
-    pub fn options(&self) -> crate::study::StudyOptions {
-        crate::study::StudyOptions {
+    pub fn options(&self) -> crate::train::study::StudyOptions {
+        crate::train::study::StudyOptions {
             preset: self.preset.clone(),
             epochs: self.epochs,
             samples_per_epoch: self.samples_per_epoch,
@@ -57,8 +57,8 @@ impl StudyArgs {
             seed: self.seed,
             seeds: self.seeds as usize,
             protocol: match self.protocol {
-                ProtocolArg::Speakers => crate::study::Protocol::Speakers,
-                ProtocolArg::Paper => crate::study::Protocol::Paper,
+                ProtocolArg::Speakers => crate::train::study::Protocol::Speakers,
+                ProtocolArg::Paper => crate::train::study::Protocol::Paper,
             },
             progress: true,
         }
@@ -66,7 +66,7 @@ impl StudyArgs {
 
     /// Runs the study in `--out` and prints Table I.
     pub fn run(self) -> Result<(), CliError> {
-        let table = crate::study::run(&self.out, &self.options())?;
+        let table = crate::train::study::run(&self.out, &self.options())?;
         println!("{table}");
         println!("wrote {}", self.out.join("study.md").display());
         Ok(())
@@ -135,7 +135,7 @@ mod tests {
             ("tiny", 2, 3, true)
         );
         assert!(o.progress);
-        assert_eq!(o.protocol, crate::study::Protocol::Paper);
+        assert_eq!(o.protocol, crate::train::study::Protocol::Paper);
         assert_eq!(o.seeds, 3);
         let e = parse(&["study", "--out", "S", "--seeds", "0"]).unwrap_err();
         assert_eq!(e.kind(), clap::error::ErrorKind::ValueValidation);

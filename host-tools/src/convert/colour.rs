@@ -6,7 +6,7 @@ use speechface::colour::SpeechGate;
 use speechface::model::{self, Extras, Model};
 
 use super::ConvertError;
-use crate::prepare::{Part, Prepared};
+use crate::data::prepare::{Part, Prepared};
 
 /// The training split's long-term spectrum: per band, the mean log energy (the front-end's
 /// units, the z-scores undone) of every speech frame, each utterance's frames picked by the

@@ -13,12 +13,19 @@
 //! `t_sat = atanh(126.5/127) ≈ 3.11` is where the table output reaches 127 anyway, so clipping
 //! beyond it costs nothing; the MFSC input scale from the 99.99th percentile of `|z|` on the
 //! calibration frames.
+//!
+//! # This stage
+//! Stage 4 of the host tools: the conversion itself (this module) with its importers (`burn`,
+//! `onnx`) and the colour reference a model carries ([`colour`]), the device runtime run on the
+//! host over the model files it writes ([`runtime`]), and signed models ([`signing`]).
 
 #[cfg(feature = "train")]
 pub mod burn;
 pub mod colour;
 #[cfg(feature = "onnx")]
 pub mod onnx;
+pub mod runtime;
+pub mod signing;
 mod unpack;
 
 pub use unpack::to_f32;
@@ -33,7 +40,7 @@ use speechface::model::{
 use speechface::phones::{PHONE_COUNT, PHONE_NAMES};
 use speechface::quant::Requantizer;
 
-use crate::prepare::{Part, Pipeline, Prepared};
+use crate::data::prepare::{Part, Pipeline, Prepared};
 
 /// How many calibration frames `convert` uses unless told (`--calibration-frames`).
 pub const DEFAULT_CALIBRATION_FRAMES: usize = 4000;
@@ -786,7 +793,7 @@ impl PipelineParts {
             windows: w
                 .to_runtime(p.mfsc.ratio as usize)
                 .map_err(ConvertError::Mismatch)?,
-            frame_px: crate::shape::FRAME_PX as f32,
+            frame_px: crate::data::shape::FRAME_PX as f32,
             components: u16_of(p.shape.k(), "PCA components")?,
             shape_mean: le(&shape_mean),
             basis: le(&basis),
@@ -807,7 +814,7 @@ impl PipelineParts {
             mean: le(&vec![0.0; bands]),
             std: le(&vec![1.0; bands]),
             windows,
-            frame_px: crate::shape::FRAME_PX as f32,
+            frame_px: crate::data::shape::FRAME_PX as f32,
             components: k,
             shape_mean: le(&[75.0; 2 * LANDMARK_COUNT]),
             basis: le(&basis),
@@ -924,7 +931,7 @@ pub fn run(job: &ConvertJob) -> Result<Converted, JobError> {
             .calibrate
             .clone()
             .unwrap_or_else(|| default_calibration_dir(&job.pipeline));
-        let prepared = crate::prepare::Prepared::read(&dir).map_err(|e| {
+        let prepared = crate::data::prepare::Prepared::read(&dir).map_err(|e| {
             format!(
                 "{e} (int8 calibration and --colour read prepared data: pass `--calibrate PREPARED`)"
             )
@@ -1180,7 +1187,7 @@ pub fn convert(
     buf.truncate(n);
     let report = {
         let m = Model::from_bytes(&buf).map_err(ConvertError::Runtime)?;
-        let req = crate::runtime::requirements(&m).map_err(ConvertError::Runtime)?;
+        let req = crate::convert::runtime::requirements(&m).map_err(ConvertError::Runtime)?;
         ConvertReport {
             quant: match quant {
                 Quant::Int8 => "int8".into(),
@@ -1224,7 +1231,7 @@ fn blob_size_hint(b: &Blob<'_>) -> usize {
 /// The one reader, [`Pipeline::read`]: it checks the format and version.
 pub fn read_pipeline(path: &std::path::Path) -> Result<Pipeline, ConvertError> {
     Pipeline::read(path).map_err(|e| match e {
-        crate::corpus::CorpusError::Io { path, source } => ConvertError::File {
+        crate::data::corpus::CorpusError::Io { path, source } => ConvertError::File {
             path,
             message: format!(
                 "{source}; pass the pipeline.json written by `speechface corpus prepare`"

@@ -29,7 +29,6 @@ use tract_onnx::pb::{GraphProto, NodeProto, TensorProto};
 use tract_onnx::prelude::*;
 
 use super::{ConvertError, FConv, FDense, FloatNet};
-use crate::prepare::Prepared;
 
 fn err(path: &Path, message: impl Into<String>) -> ConvertError {
     ConvertError::File {
@@ -1007,31 +1006,6 @@ impl TractModel {
         let out = self.plan.run(inputs).map_err(tr)?;
         let v = out[0].to_array_view::<f32>().map_err(tr)?;
         Ok(v.iter().copied().collect())
-    }
-}
-
-impl crate::parity::Reference for TractModel {
-    fn describe(&self) -> String {
-        format!("ONNX {} run by tract", self.path.display())
-    }
-    fn float_net(&self) -> &FloatNet {
-        &self.net
-    }
-    fn predict(&self, prepared: &Prepared, samples: &[(usize, usize)]) -> Vec<f32> {
-        let w = prepared.pipeline.windows;
-        let bands = usize::from(prepared.pipeline.mfsc.bands);
-        let mut onehot = vec![0f32; w.phones * speechface::phones::PHONE_COUNT];
-        let mut audio = vec![0f32; w.audio * bands];
-        let mut out = Vec::with_capacity(samples.len() * self.outputs);
-        for &(u, v) in samples {
-            prepared.phone_window(u, v, &mut onehot);
-            prepared.audio_window(u, v, &mut audio);
-            match self.run(&onehot, &audio) {
-                Ok(y) => out.extend(y),
-                Err(_) => out.extend(std::iter::repeat_n(f32::NAN, self.outputs)),
-            }
-        }
-        out
     }
 }
 

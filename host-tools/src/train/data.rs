@@ -6,8 +6,8 @@ use speechface::phones::PHONE_COUNT;
 use serde::{Deserialize, Serialize};
 
 use super::model::{Arch, ModelConfig};
-use crate::prepare::Prepared;
-use crate::synth::rng::Rng;
+use crate::data::prepare::Prepared;
+use crate::data::synth::rng::Rng;
 
 /// Widest frequency mask, in mel bands.
 pub const MASK_BANDS: usize = 8;

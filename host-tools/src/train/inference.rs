@@ -8,7 +8,7 @@ use burn::prelude::*;
 use super::data::batch;
 use super::model::{ModelConfig, Net};
 use super::training::{DeviceChoice, RunInfo, TrainError, load_weights};
-use crate::prepare::Prepared;
+use crate::data::prepare::Prepared;
 
 /// A trained network, loaded for inference.
 #[derive(Debug)]

@@ -17,8 +17,8 @@ use serde::{Deserialize, Serialize};
 use super::data::{SpecAugment, batch, dims};
 use super::model::{Arch, ModelConfig, Net, QuantNoise, Sizes};
 use crate::convert;
-use crate::prepare::{Part, Prepared};
-use crate::synth::rng::Rng;
+use crate::data::prepare::{Part, Prepared};
+use crate::data::synth::rng::Rng;
 
 /// Where tensors live.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -194,10 +194,10 @@ pub enum TrainError {
     },
     /// The prepared data could not be read.
     #[error(transparent)]
-    Corpus(#[from] crate::corpus::CorpusError),
+    Corpus(#[from] crate::data::corpus::CorpusError),
     /// A plot could not be drawn.
     #[error(transparent)]
-    Plot(#[from] crate::plot::PlotError),
+    Plot(#[from] crate::animate::plot::PlotError),
 }
 
 fn file_err(path: &Path) -> impl Fn(String) -> TrainError + '_ {
@@ -393,7 +393,7 @@ pub fn train(
         .unwrap_or(train_samples.len())
         .min(train_samples.len());
     let steps = per_epoch.div_ceil(opts.batch.max(1));
-    let bar = crate::progress::bar(
+    let bar = crate::io::progress::bar(
         (opts.epochs.saturating_sub(state.epochs_done) * steps) as u64,
         "training",
         progress,
@@ -502,7 +502,7 @@ pub fn train(
         write_json(&run_dir.join("run.json"), &info)?;
         write_json(&run_dir.join("log.json"), &state.log)?;
         write_json(&state_path, &state)?;
-        crate::plot::loss_curve(
+        crate::animate::plot::loss_curve(
             &state
                 .log
                 .iter()

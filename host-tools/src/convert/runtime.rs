@@ -11,9 +11,9 @@ use speechface::network;
 use speechface::phones::Phone;
 
 use crate::Error;
-use crate::labels::PhoneSegment;
-use crate::prepare::Prepared;
-use crate::wav::Audio;
+use crate::data::prepare::Prepared;
+use crate::io::labels::PhoneSegment;
+use crate::io::wav::Audio;
 
 /// Calls `$body` with `N` bound to the model's FFT length (one loaded model always has a length
 /// the runtime supports; any other is reported as a mismatch).
@@ -97,7 +97,7 @@ pub fn events(segments: &[PhoneSegment]) -> Vec<(Phone, f64)> {
 }
 
 /// Where the animator's samples come from: a recording in memory or a WAV file read a chunk at
-/// a time ([`crate::wav::Reader`]).
+/// a time ([`crate::io::wav::Reader`]).
 pub trait Source {
     /// The file the samples are from (for errors).
     fn path(&self) -> &Path;
@@ -160,13 +160,13 @@ impl Source for InMemory<'_> {
 
 /// A WAV file streamed from disk as a [`Source`].
 pub struct Streamed<R: std::io::Read> {
-    reader: crate::wav::Reader<R>,
-    buf: crate::wav::Pcm,
+    reader: crate::io::wav::Reader<R>,
+    buf: crate::io::wav::Pcm,
 }
 
 impl<R: std::io::Read> Streamed<R> {
     /// Streams `reader`'s samples.
-    pub fn new(reader: crate::wav::Reader<R>) -> Self {
+    pub fn new(reader: crate::io::wav::Reader<R>) -> Self {
         let buf = reader.buffer();
         Streamed { reader, buf }
     }
@@ -185,8 +185,8 @@ impl<R: std::io::Read> Source for Streamed<R> {
     fn next(&mut self, n: usize) -> Result<Samples<'_>, Error> {
         self.reader.next_chunk(n, &mut self.buf)?;
         Ok(match &self.buf {
-            crate::wav::Pcm::I16(s) => Samples::I16(s),
-            crate::wav::Pcm::F32(s) => Samples::F32(s),
+            crate::io::wav::Pcm::I16(s) => Samples::I16(s),
+            crate::io::wav::Pcm::F32(s) => Samples::F32(s),
         })
     }
 }

@@ -18,8 +18,8 @@ use serde::Serialize;
 use super::face::{Anchor, Expression, Identity};
 use super::rng::Rng;
 use super::{SynthError, face_track, io};
-use crate::labels::{self, clips_in};
-use crate::{landmarks, wav};
+use crate::io::labels::{self, clips_in};
+use crate::io::{landmarks, wav};
 
 /// The sample rate recordings must have (the synthetic corpus's).
 pub const RATE: u32 = 16_000;

@@ -7,9 +7,9 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 use speechface::landmarks::{INNER_LIPS, JAW, NOSE, OUTER_LIPS};
 
-use crate::shape::{FRAME_PX, ShapeModel};
+use crate::data::shape::{FRAME_PX, ShapeModel};
 
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
 /// A plot could not be drawn or written.
 #[derive(Debug, thiserror::Error)]
@@ -170,7 +170,7 @@ pub fn pca_over_time(
     times: &[f64],
     pca: &[&[f32]],
     gap: &[f64],
-    phones: Option<&[crate::labels::PhoneSegment]>,
+    phones: Option<&[crate::io::labels::PhoneSegment]>,
     title: &str,
     path: &Path,
 ) -> Result<(), PlotError> {
@@ -283,7 +283,7 @@ pub struct OpennessTrack<'a> {
     /// Openness per frame, 0–1.
     pub open: &'a [f64],
     /// Reference phones.
-    pub segments: &'a [crate::labels::PhoneSegment],
+    pub segments: &'a [crate::io::labels::PhoneSegment],
 }
 
 /// Openness of up to 8 clips, one strip each, with the closed threshold drawn.
@@ -330,7 +330,7 @@ pub fn openness_tracks(
             .map_err(|x| e(x.to_string()))?;
         for s in t.segments {
             let mid = 0.5 * (s.start + s.end);
-            use crate::speech_eval::{bilabial, is_pause, open_vowel};
+            use crate::animate::speech_eval::{bilabial, is_pause, open_vowel};
             let (y, colour) = if bilabial(s.phone) {
                 (0.0, RED)
             } else if open_vowel(s.phone) {
@@ -454,11 +454,11 @@ mod tests {
         let p = dir.join("loss.png");
         loss_curve(&[(1, 10.0, 12.0), (2, 5.0, 7.0), (3, 3.0, 6.5)], "test", &p).unwrap();
         assert_eq!(png_size(&p), (800, 500));
-        let mut mean = vec![0.0; crate::shape::DIM];
+        let mut mean = vec![0.0; crate::data::shape::DIM];
         for (i, m) in mean.iter_mut().enumerate() {
             *m = 20.0 + (i * 37 % 110) as f64;
         }
-        let mut b1 = vec![0.0; crate::shape::DIM];
+        let mut b1 = vec![0.0; crate::data::shape::DIM];
         b1[1] = 1.0;
         let model = ShapeModel {
             mean,
@@ -469,7 +469,7 @@ mod tests {
             components_needed: 1,
             scale: 1.0,
             offset: [0.0; 2],
-            aligned_mean: vec![0.0; crate::shape::DIM],
+            aligned_mean: vec![0.0; crate::data::shape::DIM],
         };
         let p = dir.join("modes.png");
         shape_modes(&model, &p).unwrap();

@@ -8,8 +8,8 @@
 use serde::{Deserialize, Serialize};
 use speechface::landmarks::{INNER_LIP_BOTTOM, INNER_LIP_TOP, LIPS};
 
-use crate::prepare::{Part, Prepared};
-use crate::shape::{DIM, landmark_mse};
+use crate::data::prepare::{Part, Prepared};
+use crate::data::shape::{DIM, landmark_mse};
 
 /// Figures of one model on one split.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

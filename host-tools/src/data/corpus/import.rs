@@ -6,14 +6,14 @@
 //! | `savee` | `AudioData/ACTOR/CODEnn.wav` | `Annotation/ACTOR/CODEnn.*`, beside the audio, or `phones/ACTOR/` | `landmarks/ACTOR/CODEnn.csv` | `ACTOR`, from `CODE` (`a d f h n sa su`) |
 //! | `folder` | `NAME.wav` (in `DIR`, or in `DIR/SPEAKER/`) | `NAME.{TextGrid,lab,tsv,segs}` beside it | `NAME.landmarks.csv` beside it | folder name (or `--speaker`), `--emotion` |
 //!
-//! Landmark CSVs may be dlib-68, OpenFace 2.0 or 36-point files ([`crate::landmarks`]).
+//! Landmark CSVs may be dlib-68, OpenFace 2.0 or 36-point files ([`crate::io::landmarks`]).
 
 use std::path::{Path, PathBuf};
 
 use super::{
     CORPUS_VERSION, CorpusError, Emotion, ImportReport, Manifest, StoredPhone, UtteranceEntry,
 };
-use crate::{labels, landmarks, wav};
+use crate::io::{labels, landmarks, wav};
 
 /// Which layout to read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -278,7 +278,7 @@ pub fn import(
     })?;
     let mut report = ImportReport::default();
     let mut utterances = Vec::new();
-    let bar = crate::progress::bar(sources.len() as u64, "importing", opts.progress);
+    let bar = crate::io::progress::bar(sources.len() as u64, "importing", opts.progress);
     for src in &sources {
         bar.inc(1);
         let (Some(phones), Some(lm)) = (&src.phones, &src.landmarks) else {

@@ -28,7 +28,7 @@ use rustfft::FftPlanner;
 use rustfft::num_complex::Complex;
 use serde::{Deserialize, Serialize};
 
-use crate::synth::rng::Rng;
+use crate::data::synth::rng::Rng;
 
 /// Which stages of the chain run (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -10,14 +10,18 @@
 //! - runtime `f32` vs reference: relative error ≤ 1e-4 on every output;
 //! - runtime int8 vs reference: landmark deviation ≤ 0.5 px, and shape-space MSE against truth at
 //!   most 2% above the reference's.
+//!
+//! # This stage
+//! Stage 5 of the host tools: this module, with its float references (a `speechface train` run,
+//! feature `train`; an ONNX file run by tract, feature `onnx`).
 
 use serde::Serialize;
 use speechface::model::{Model, Precision};
 
 use crate::convert::{self, ConvertError, FloatNet, Meta, PipelineParts, Quant};
-use crate::eval;
-use crate::prepare::{Part, Prepared};
-use crate::shape::DIM;
+use crate::data::prepare::{Part, Prepared};
+use crate::data::shape::DIM;
+use crate::train::eval;
 
 /// What `speechface parity` does: the model file against its float reference (a `speechface
 /// train` run folder, feature `train`, or the ONNX file it was converted from, feature `onnx`)
@@ -30,8 +34,8 @@ pub fn run(
     reference: &std::path::Path,
     data: &[std::path::PathBuf],
 ) -> Result<ParityReport, convert::JobError> {
-    let bytes = crate::runtime::read_model(model)?;
-    let m = crate::runtime::open(model, &bytes)?;
+    let bytes = crate::convert::runtime::read_model(model)?;
+    let m = crate::convert::runtime::open(model, &bytes)?;
     let reference: Box<dyn Reference> = if reference_kind(reference) == ReferenceKind::Onnx {
         #[cfg(feature = "onnx")]
         {
@@ -319,7 +323,7 @@ pub fn compare(
     let want_frames = Frames::of(prepared, samples, &want);
     let want_lm = &want_frames.landmarks;
     let run = |m: &Model<'_>| {
-        crate::runtime::predict(m, prepared, samples).map_err(ConvertError::Runtime)
+        crate::convert::runtime::predict(m, prepared, samples).map_err(ConvertError::Runtime)
     };
     let mut paths = vec![figures(
         "runtime f32",
@@ -428,6 +432,33 @@ mod burn_reference {
 #[cfg(feature = "train")]
 pub use burn_reference::BurnReference;
 
+#[cfg(feature = "onnx")]
+/// An ONNX file, run by tract, as the reference.
+impl Reference for crate::convert::onnx::TractModel {
+    fn describe(&self) -> String {
+        format!("ONNX {} run by tract", self.path.display())
+    }
+    fn float_net(&self) -> &FloatNet {
+        &self.net
+    }
+    fn predict(&self, prepared: &Prepared, samples: &[(usize, usize)]) -> Vec<f32> {
+        let w = prepared.pipeline.windows;
+        let bands = usize::from(prepared.pipeline.mfsc.bands);
+        let mut onehot = vec![0f32; w.phones * speechface::phones::PHONE_COUNT];
+        let mut audio = vec![0f32; w.audio * bands];
+        let mut out = Vec::with_capacity(samples.len() * self.outputs);
+        for &(u, v) in samples {
+            prepared.phone_window(u, v, &mut onehot);
+            prepared.audio_window(u, v, &mut audio);
+            match self.run(&onehot, &audio) {
+                Ok(y) => out.extend(y),
+                Err(_) => out.extend(std::iter::repeat_n(f32::NAN, self.outputs)),
+            }
+        }
+        out
+    }
+}
+
 /// Phone labels beside a recording: the first of `STEM.lab`, `STEM_phone.lab`, `STEM.TextGrid`,
 /// `STEM.tsv` that exists.
 pub fn labels_beside(wav: &std::path::Path) -> Option<std::path::PathBuf> {
@@ -448,7 +479,7 @@ pub fn prepared_from_recordings(
     model: &Model<'_>,
     wavs: &[std::path::PathBuf],
 ) -> Result<Prepared, Box<dyn std::error::Error>> {
-    use crate::prepare::{Pipeline, PreparedData, PreparedUtterance, Split, Windows, ZScore};
+    use crate::data::prepare::{Pipeline, PreparedData, PreparedUtterance, Split, Windows, ZScore};
     let b = model.blob();
     let f32s = |bytes: &[u8]| -> Vec<f32> { speechface::model::le_f32s(bytes).collect() };
     let k = usize::from(b.shape.components);
@@ -459,7 +490,7 @@ pub fn prepared_from_recordings(
         .collect();
     let pipeline = Pipeline {
         format: "speechface-pipeline".into(),
-        version: crate::prepare::PIPELINE_VERSION,
+        version: crate::data::prepare::PIPELINE_VERSION,
         mfsc: b.mfsc,
         zscore: ZScore {
             mean: f32s(b.zscore.mean),
@@ -471,7 +502,7 @@ pub fn prepared_from_recordings(
             .map(|s| (*s).to_owned())
             .collect(),
         landmarks: DIM / 2,
-        shape: crate::shape::ShapeModel {
+        shape: crate::data::shape::ShapeModel {
             mean: mean64,
             basis,
             variances: vec![0.0; k],
@@ -486,7 +517,7 @@ pub fn prepared_from_recordings(
             train: vec![],
             val: vec![],
             test: vec!["recordings".into()],
-            by: crate::prepare::SplitBy::Speakers,
+            by: crate::data::prepare::SplitBy::Speakers,
         },
         speaker_normalised: false,
         corpus: "recordings given to parity".into(),
@@ -496,7 +527,7 @@ pub fn prepared_from_recordings(
     let r = config.ratio as usize;
     let mut utterances = Vec::new();
     for wav in wavs {
-        let audio = crate::wav::read(wav)?;
+        let audio = crate::io::wav::read(wav)?;
         if audio.sample_rate != config.sample_rate {
             return Err(crate::Error::ModelRate {
                 path: wav.clone(),
@@ -505,7 +536,7 @@ pub fn prepared_from_recordings(
             }
             .into());
         }
-        let mut feats = crate::features::compute(&audio, &config)?;
+        let mut feats = crate::data::features::compute(&audio, &config)?;
         // The model's colour normalisation, frame by frame as the animator runs it: the network
         // sees what it sees on the device.
         let mut estimate = vec![0f32; feats.bands];
@@ -518,7 +549,7 @@ pub fn prepared_from_recordings(
         let t = n.div_ceil(r);
         let mfsc = feats.zscored(t * r, &pipeline.zscore.mean, &pipeline.zscore.std);
         let segments = match labels_beside(wav) {
-            Some(l) => crate::labels::read_any(&l)?,
+            Some(l) => crate::io::labels::read_any(&l)?,
             None if model.arch().uses_phones() => {
                 return Err(format!(
                     "{}: the model reads phones but there are no labels beside the file \
@@ -531,12 +562,12 @@ pub fn prepared_from_recordings(
         };
         let fps = f64::from(config.fps);
         let phones = (0..t)
-            .map(|v| crate::labels::phone_at(&segments, (v as f64 + 0.5) / fps).index() as u8)
+            .map(|v| crate::io::labels::phone_at(&segments, (v as f64 + 0.5) / fps).index() as u8)
             .collect();
         utterances.push(PreparedUtterance {
             id: wav.display().to_string(),
             speaker: "recordings".into(),
-            emotion: crate::corpus::Emotion::Neutral,
+            emotion: crate::data::corpus::Emotion::Neutral,
             part: Part::Test,
             frames: t,
             mfsc,
@@ -550,7 +581,7 @@ pub fn prepared_from_recordings(
         pipeline,
         data: PreparedData {
             format: "speechface-prepared".into(),
-            version: crate::prepare::PIPELINE_VERSION,
+            version: crate::data::prepare::PIPELINE_VERSION,
             utterances,
         },
     })
@@ -566,12 +597,12 @@ pub fn animator_vs_batch(
 ) -> Result<f64, Box<dyn std::error::Error>> {
     let mut worst = 0f64;
     for (u, wav) in wavs.iter().enumerate() {
-        let audio = crate::wav::read(wav)?;
+        let audio = crate::io::wav::read(wav)?;
         let events = match labels_beside(wav) {
-            Some(l) => crate::runtime::events(&crate::labels::read_any(&l)?),
+            Some(l) => crate::convert::runtime::events(&crate::io::labels::read_any(&l)?),
             None => vec![],
         };
-        let frames = crate::runtime::animate(
+        let frames = crate::convert::runtime::animate(
             model,
             &audio,
             &events,
@@ -581,7 +612,7 @@ pub fn animator_vs_batch(
         )?;
         let utt = &prepared.data.utterances[u];
         let samples: Vec<(usize, usize)> = (0..utt.frames).map(|v| (u, v)).collect();
-        let windows = crate::runtime::predict(model, prepared, &samples)?;
+        let windows = crate::convert::runtime::predict(model, prepared, &samples)?;
         let batch = eval::temporal_mean(prepared, &samples, &windows);
         if frames.len() != batch.len() {
             return Err(format!(

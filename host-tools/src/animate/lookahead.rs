@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::Error;
-use crate::speech_eval::{self, Figure};
+use crate::animate::speech_eval::{self, Figure};
 
 /// One model's point of the curve.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -102,7 +102,7 @@ pub fn curve(
     let mut points = Vec::new();
     let mut seconds = 0.0;
     for (i, path) in models.iter().enumerate() {
-        let bytes = crate::runtime::read_model(path)?;
+        let bytes = crate::convert::runtime::read_model(path)?;
         let report = speech_eval::evaluate(&bytes, path, &clips, false)?;
         seconds = report.clips.iter().map(|c| c.seconds).sum();
         let syn = synthetic_reports.get(i).map(|p| synthetic(p)).transpose()?;
@@ -177,7 +177,7 @@ pub fn run(
             .collect()
     };
     let png = out.join("curve.png");
-    crate::plot::lookahead_curve(
+    crate::animate::plot::lookahead_curve(
         &[
             ("p/b/m closed", series(|p| p.pbm_closed.value)),
             ("pauses closed", series(|p| p.pauses_closed.value)),

@@ -8,19 +8,19 @@
 use std::path::{Path, PathBuf};
 
 use crate::Error;
+use crate::animate::visemes::Source;
 use crate::animate::{self, Options, Outputs};
-use crate::visemes::Source;
 
 /// The shipped multimodal model.
-pub const MODEL: &[u8] = include_bytes!("../../models/tiny-multimodal.sfm");
+pub const MODEL: &[u8] = include_bytes!("../../../models/tiny-multimodal.sfm");
 /// Its file name.
 pub const MODEL_NAME: &str = "tiny-multimodal.sfm";
 /// CMU ARCTIC a0009, speaker slt, 16 kHz mono.
-pub const CLIP: &[u8] = include_bytes!("../assets/arctic_a0009.wav");
+pub const CLIP: &[u8] = include_bytes!("../../assets/arctic_a0009.wav");
 /// Its file name.
 pub const CLIP_NAME: &str = "arctic_a0009.wav";
 /// Its phone labels (HTS full-context labels from the ARCTIC distribution).
-pub const LABELS: &[u8] = include_bytes!("../assets/arctic_a0009_phone.lab");
+pub const LABELS: &[u8] = include_bytes!("../../assets/arctic_a0009_phone.lab");
 /// Their file name.
 pub const LABELS_NAME: &str = "arctic_a0009_phone.lab";
 /// What the speaker says.

@@ -6,7 +6,7 @@ use std::path::Path;
 use speechface::mfsc::{self, MfscConfig};
 
 use crate::Error;
-use crate::wav::Audio;
+use crate::io::wav::Audio;
 
 /// MFSC frames of one recording, row-major (`frames × bands`).
 #[derive(Debug, Clone, PartialEq)]

@@ -19,11 +19,12 @@ use speechface::landmarks::LANDMARK_COUNT;
 use speechface::mfsc::MfscConfig;
 use speechface::phones::{PHONE_COUNT, PHONE_NAMES};
 
-use crate::augment::{self, AugmentOptions};
-use crate::corpus::{CorpusError, Emotion, Manifest};
-use crate::labels::phone_at;
-use crate::shape::{DIM, ShapeModel};
-use crate::{features, wav};
+use crate::data::augment::{self, AugmentOptions};
+use crate::data::corpus::{CorpusError, Emotion, Manifest};
+use crate::data::features;
+use crate::data::shape::{DIM, ShapeModel};
+use crate::io::labels::phone_at;
+use crate::io::wav;
 
 /// Format version of `pipeline.json` and `data.bin`.
 pub const PIPELINE_VERSION: u32 = 1;
@@ -304,7 +305,7 @@ pub fn split_utterances(
     for (i, s) in speakers.iter().enumerate() {
         by_speaker.entry(s).or_default().push(i);
     }
-    let rng = crate::synth::rng::Rng::new(seed);
+    let rng = crate::data::synth::rng::Rng::new(seed);
     for (k, (_, mut idx)) in by_speaker.into_iter().enumerate() {
         let mut r = rng.fork(k as u64);
         for i in (1..idx.len()).rev() {
@@ -451,7 +452,7 @@ pub struct PrepareOptions {
     /// then predict articulation, which transfers to unseen speakers, not face proportions,
     /// which does not.
     pub speaker_norm: bool,
-    /// Augment the training split's audio ([`crate::augment`]); `None` keeps it clean.
+    /// Augment the training split's audio ([`crate::data::augment`]); `None` keeps it clean.
     /// Validation and test speakers stay clean.
     pub augment: Option<AugmentOptions>,
     /// Progress bar.
@@ -612,7 +613,7 @@ pub fn prepare(
     };
 
     // Pass 1: load utterances, MFSC, phones; gather training shapes and MFSC statistics.
-    let bar = crate::progress::bar(manifest.utterances.len() as u64, "features", opts.progress);
+    let bar = crate::io::progress::bar(manifest.utterances.len() as u64, "features", opts.progress);
     let r = ratio as usize;
     let mut loaded = Vec::new();
     let mut train_shapes = Vec::new();
@@ -631,7 +632,7 @@ pub fn prepare(
         let versions: Vec<(wav::Audio, Option<usize>)> = match opts.augment {
             Some(a) if part == Part::Train && a.copies > 0 => {
                 let clean = audio.to_f64();
-                let rng = crate::synth::rng::Rng::new(a.seed).fork(i as u64);
+                let rng = crate::data::synth::rng::Rng::new(a.seed).fork(i as u64);
                 (0..a.copies)
                     .map(|c| {
                         let (pcm, _) = augment::augment(

@@ -4,7 +4,7 @@
 //! Two sources, both giving weights that sum to 1 per frame:
 //! - **phones** (when labels are known): each phone belongs to one viseme ([`of_phone`]); the
 //!   weights blend neighbouring phones with the Cohen–Massaro dominance functions of the
-//!   synthetic corpus's articulatory model ([`crate::synth::face`]), so bilabials dominate and
+//!   synthetic corpus's articulatory model ([`crate::data::synth::face`]), so bilabials dominate and
 //!   `hh` takes the shape of its neighbours.
 //! - **landmarks** (any model, audio-only included): what the lips show, read from the clip's
 //!   own frames ([`from_landmarks`]): the openness (inner-lip gap over its 95th percentile over
@@ -21,9 +21,9 @@ use std::path::Path;
 use speechface::phones::Phone;
 
 use crate::Error;
-use crate::labels::PhoneSegment;
-use crate::landmarks::Shape;
-use crate::synth::face::dominance;
+use crate::data::synth::face::dominance;
+use crate::io::labels::PhoneSegment;
+use crate::io::landmarks::Shape;
 use speechface::landmarks::{
     INNER_LIP_BOTTOM, INNER_LIP_TOP, MOUTH_CORNER_LEFT, MOUTH_CORNER_RIGHT,
 };
@@ -283,7 +283,7 @@ mod tests {
     fn landmark_visemes_read_the_articulatory_faces() {
         // A synthetic sentence's faces, drawn by the articulatory model: each phone's midpoint
         // frame reads as a viseme of its lip class.
-        use crate::synth::face::{Anchor, Expression, Identity, articulate, face};
+        use crate::data::synth::face::{Anchor, Expression, Identity, articulate, face};
         let anchor = Anchor::carphone();
         let id = Identity::average(200.0, [180.0, 180.0]);
         let expr = Expression {
@@ -320,7 +320,7 @@ mod tests {
         for x in &weights {
             assert!((x.iter().sum::<f32>() - 1.0).abs() < 1e-5);
         }
-        use crate::speech_eval::Class;
+        use crate::animate::speech_eval::Class;
         let (mut hits, mut counted) = (0, 0);
         for s in &segs {
             let Some(want) = Class::of_phone(s.phone) else {

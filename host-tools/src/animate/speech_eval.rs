@@ -28,11 +28,11 @@ use serde::Serialize;
 use speechface::landmarks::LANDMARK_COUNT;
 use speechface::phones::Phone;
 
-use crate::labels::{self, PhoneSegment};
-pub use crate::labels::{Clip, clips_in};
-use crate::runtime::AnimatedFrame;
-use crate::synth::rng::Rng;
-use crate::visemes::{self, Source};
+use crate::animate::visemes::{self, Source};
+use crate::convert::runtime::AnimatedFrame;
+use crate::data::synth::rng::Rng;
+use crate::io::labels::{self, PhoneSegment};
+pub use crate::io::labels::{Clip, clips_in};
 use crate::{Error, animate};
 
 /// Openness at or below which the lips count as closed.
@@ -428,12 +428,12 @@ pub fn evaluate(
     clips: &[Clip],
     progress: bool,
 ) -> Result<Report, Error> {
-    let model = crate::runtime::open(model_path, model_bytes)?;
+    let model = crate::convert::runtime::open(model_path, model_bytes)?;
     let reads_phones = model.arch().uses_phones();
     let mut reports = Vec::new();
     let mut pooled = Samples::default();
     let mut lookahead_ms = 0.0;
-    let bar = crate::progress::bar(clips.len() as u64, "eval-speech", progress);
+    let bar = crate::io::progress::bar(clips.len() as u64, "eval-speech", progress);
     for clip in clips {
         bar.inc(1);
         let segments = reference_phones(&clip.phones)?;
@@ -516,7 +516,7 @@ pub fn run(
     out: &Path,
     progress: bool,
 ) -> Result<Report, Error> {
-    let bytes = crate::runtime::read_model(model_path)?;
+    let bytes = crate::convert::runtime::read_model(model_path)?;
     let mut clips = Vec::new();
     for d in dirs {
         clips.extend(clips_in(d)?);
@@ -531,10 +531,10 @@ pub fn run(
     }
     let report = evaluate(&bytes, model_path, &clips, progress)?;
     write_json_and_markdown(out, "report", &report, &report.markdown())?;
-    let tracks: Vec<crate::plot::OpennessTrack<'_>> = report
+    let tracks: Vec<crate::animate::plot::OpennessTrack<'_>> = report
         .clips
         .iter()
-        .map(|c| crate::plot::OpennessTrack {
+        .map(|c| crate::animate::plot::OpennessTrack {
             name: &c.name,
             times: &c.track.0,
             open: &c.track.1,
@@ -542,7 +542,7 @@ pub fn run(
         })
         .collect();
     let png = out.join("openness.png");
-    crate::plot::openness_tracks(
+    crate::animate::plot::openness_tracks(
         &tracks,
         CLOSED,
         &format!(

@@ -181,7 +181,7 @@ fn unknown(path: &Path, line: usize, label: &str) -> LabelError {
         line,
         format!(
             "unknown phone label {label:?}: expected ARPAbet (39 phones, stress digits allowed), \
-             sil, sp or a pause; fix the label or map it in host-tools/src/labels.rs"
+             sil, sp or a pause; fix the label or map it in host-tools/src/io/labels.rs"
         ),
     )
 }

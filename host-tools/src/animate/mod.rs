@@ -15,7 +15,22 @@
 //! - `animation.gif` (and `animation.mp4` with the audio, where `ffmpeg` is installed): the
 //!   lower face as outlines, with the time, phone and viseme;
 //! - `pca.png`: the PCA parameters and the inner-lip gap over time, phones marked;
-//! - `visemes.csv` when asked for (`--visemes phones|landmarks|stream`, [`crate::visemes`]).
+//! - `visemes.csv` when asked for (`--visemes phones|landmarks|stream`, [`crate::animate::visemes`]).
+//!
+//! # This stage
+//! Stage 6 of the host tools, animation output: this command, with its pictures ([`render`]),
+//! plots ([`plot`]) and visemes ([`visemes`]); the bundled demo ([`demo`]); live output to
+//! avatar apps ([`live`]); measurements on real speech ([`speech_eval`]) and against lookahead
+//! ([`lookahead`]); and model cards ([`card`]).
+
+pub mod card;
+pub mod demo;
+pub mod live;
+pub mod lookahead;
+pub mod plot;
+pub mod render;
+pub mod speech_eval;
+pub mod visemes;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -26,11 +41,12 @@ use speechface::landmarks::{INNER_LIP_BOTTOM, INNER_LIP_TOP, LANDMARK_COUNT};
 use speechface::model::{Model, Precision};
 use speechface::phones::Phone;
 
-use crate::labels::{self, PhoneSegment};
-use crate::render::{self, Canvas, Picture};
-use crate::runtime::{self, AnimatedFrame};
-use crate::visemes::{self, Source};
-use crate::{Error, wav};
+use crate::Error;
+use crate::convert::runtime::{self, AnimatedFrame};
+use crate::io::labels::{self, PhoneSegment};
+use crate::io::wav;
+use render::{Canvas, Picture};
+use visemes::Source;
 
 /// The shipped audio-only model, suggested when phones are missing.
 pub const AUDIO_ONLY_MODEL: &str = "models/tiny-audio.sfm";
@@ -338,7 +354,7 @@ fn compute_with(
     let scale = f64::from(viewport.scale).max(1e-9);
     let mut failed = None;
 
-    let bar = crate::progress::bar(samples, "animate", opts.progress);
+    let bar = crate::io::progress::bar(samples, "animate", opts.progress);
     let started = Instant::now();
     let seen = runtime::animate_with(
         opts.front_end,
@@ -560,12 +576,11 @@ pub fn run(
             &derived
         }
     };
-    crate::plot::pca_over_time(&times, &pca, &gap, Some(shown_segments), &model, &plot).map_err(
-        |e| Error::Output {
+    crate::animate::plot::pca_over_time(&times, &pca, &gap, Some(shown_segments), &model, &plot)
+        .map_err(|e| Error::Output {
             path: e.path,
             message: e.message,
-        },
-    )?;
+        })?;
 
     let n = times.len();
     let (mut gif, mut mp4, mut mp4_note) = (None, None, None);
@@ -602,7 +617,7 @@ pub fn run(
             }
             None => None,
         };
-        let bar = crate::progress::bar(n as u64, "video", opts.progress);
+        let bar = crate::io::progress::bar(n as u64, "video", opts.progress);
         let mut g = render::GifStream::create(&gif_path, &canvas, fps)?;
         let mut m = match &ffmpeg {
             Some(ff) => Some(render::Mp4Stream::spawn(
@@ -719,7 +734,7 @@ pub fn inner_gap(landmarks: &[[f32; 2]; LANDMARK_COUNT]) -> f64 {
 }
 
 /// Landmarks back in the model's 150 px frame.
-fn to_model_frame(f: &[[f32; 2]; LANDMARK_COUNT], v: Viewport) -> crate::landmarks::Shape {
+fn to_model_frame(f: &[[f32; 2]; LANDMARK_COUNT], v: Viewport) -> crate::io::landmarks::Shape {
     let s = f64::from(v.scale).max(1e-9);
     std::array::from_fn(|i| {
         let [x, y] = f[i];

@@ -4,13 +4,13 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::corpus::import::{Format, ImportOptions, import};
-use crate::eval::evaluate;
-use crate::prepare::{Part, PrepareOptions, Prepared, prepare};
-use crate::report::{Report, Row, table_one, table_one_seeds};
-use crate::synth::{Preset, SynthOptions, synth};
+use crate::data::corpus::import::{Format, ImportOptions, import};
+use crate::data::prepare::{Part, PrepareOptions, Prepared, prepare};
+use crate::data::synth::{Preset, SynthOptions, synth};
+use crate::train::eval::evaluate;
 use crate::train::inference::Run;
 use crate::train::model::{Arch, Sizes};
+use crate::train::report::{Report, Row, table_one, table_one_seeds};
 use crate::train::training::{DeviceChoice, TrainOptions, train};
 
 /// Evaluates runs on the test speakers of `prepared` (validation speakers if it has none).
@@ -85,7 +85,7 @@ pub enum Protocol {
     #[default]
     Speakers,
     /// The paper's: within every speaker, 10 % of its utterances for test and 10 % for
-    /// validation, drawn with the study's seed ([`crate::prepare::SplitBy::paper`]).
+    /// validation, drawn with the study's seed ([`crate::data::prepare::SplitBy::paper`]).
     Paper,
 }
 
@@ -103,7 +103,7 @@ impl StudyOptions {
                 ..base
             },
             Protocol::Paper => PrepareOptions {
-                split: crate::prepare::SplitBy::paper(self.seed),
+                split: crate::data::prepare::SplitBy::paper(self.seed),
                 ..base
             },
         }
@@ -144,8 +144,8 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
                     preset,
                     speakers,
                     sentences,
-                    text: crate::synth::Text::Grid,
-                    rest: crate::synth::Rest::Relaxed,
+                    text: crate::data::synth::Text::Grid,
+                    rest: crate::data::synth::Rest::Relaxed,
                     seed: opts.seed,
                     jobs: 2,
                     progress: opts.progress,
@@ -154,7 +154,7 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
         }
         import(&raw, format, &ImportOptions::new(format), &corpus)?;
         let prepared = prepare(&corpus, &prepared_dir, &opts.prepare_options())?;
-        crate::plot::shape_modes(&prepared.pipeline.shape, &dir.join("shape_modes.png"))?;
+        crate::animate::plot::shape_modes(&prepared.pipeline.shape, &dir.join("shape_modes.png"))?;
         let _ = writeln!(
             log,
             "- {name}: {speakers} speakers × {sentences} sentences, k = {}, corpus and features in {:.0} s",
@@ -252,10 +252,10 @@ mod tests {
         };
         let p = o.prepare_options();
         assert_eq!((p.val_speakers, p.test_speakers), (Some(1), Some(1)));
-        assert_eq!(p.split, crate::prepare::SplitBy::Speakers);
+        assert_eq!(p.split, crate::data::prepare::SplitBy::Speakers);
         o.protocol = Protocol::Paper;
         let p = o.prepare_options();
         assert_eq!((p.val_speakers, p.test_speakers), (None, None));
-        assert_eq!(p.split, crate::prepare::SplitBy::paper(5));
+        assert_eq!(p.split, crate::data::prepare::SplitBy::paper(5));
     }
 }

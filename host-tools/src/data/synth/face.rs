@@ -31,14 +31,14 @@ use speechface::landmarks::{
 };
 use speechface::phones::Phone;
 
-use crate::labels::PhoneSegment;
-use crate::landmarks::Shape;
-use crate::shape::{DIM, procrustes};
+use crate::data::shape::{DIM, procrustes};
+use crate::io::labels::PhoneSegment;
+use crate::io::landmarks::Shape;
 
 use super::rng::Rng;
 
 /// The real track the model is anchored on.
-const CARPHONE: &str = include_str!("../../assets/carphone_dlib68.csv");
+const CARPHONE: &str = include_str!("../../../assets/carphone_dlib68.csv");
 
 /// Inner-lip pairs (upper, lower) that meet when the lips close: dlib 61/67, 62/66, 63/65.
 const INNER_PAIRS: [(usize, usize); 3] = [(29, 35), (30, 34), (31, 33)];
@@ -70,7 +70,7 @@ impl Anchor {
     /// Builds the anchor from the bundled real track.
     pub fn carphone() -> Anchor {
         let track =
-            crate::landmarks::parse_csv(CARPHONE, std::path::Path::new("carphone_dlib68.csv"));
+            crate::io::landmarks::parse_csv(CARPHONE, std::path::Path::new("carphone_dlib68.csv"));
         let shapes: Vec<Shape> = track
             .map(|t| t.frames)
             .unwrap_or_default()

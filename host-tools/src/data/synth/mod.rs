@@ -31,10 +31,10 @@ use std::process::Command;
 
 use serde::Serialize;
 
-use crate::corpus::Emotion;
-use crate::labels::{self, PhoneSegment};
-use crate::landmarks;
-use crate::wav;
+use crate::data::corpus::Emotion;
+use crate::io::labels::{self, PhoneSegment};
+use crate::io::landmarks;
+use crate::io::wav;
 pub use face::Rest;
 use face::{Anchor, Expression, Identity};
 use rng::Rng;
@@ -528,7 +528,7 @@ pub fn synth(out: &Path, opts: &SynthOptions) -> Result<SynthReport, SynthError>
 
     let tmp = out.join(".festival");
     std::fs::create_dir_all(&tmp).map_err(io(&tmp))?;
-    let bar = crate::progress::bar(plans.len() as u64, "synthesising", opts.progress);
+    let bar = crate::io::progress::bar(plans.len() as u64, "synthesising", opts.progress);
     // Festival runs per speaker, `jobs` at a time.
     let by_speaker: Vec<Vec<&Plan>> = speakers
         .iter()

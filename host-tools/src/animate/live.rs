@@ -18,8 +18,9 @@ use std::time::{Duration, Instant};
 use speechface::animator::Viewport;
 use speechface::blendshapes::{COUNT, NAMES};
 
-use crate::runtime::{self, AnimatedFrame, Source};
-use crate::{Error, labels};
+use crate::Error;
+use crate::convert::runtime::{self, AnimatedFrame, Source};
+use crate::io::labels;
 use speechface::mfsc::Samples;
 
 /// The port VMC receivers listen on unless told otherwise.
@@ -260,7 +261,7 @@ pub fn live(model_path: &Path, input: &Input, opts: &Options) -> Result<Summary,
     };
     let mut source: Box<dyn Source> = match input {
         Input::Wav(path) => Box::new(Paced {
-            inner: runtime::Streamed::new(crate::wav::Reader::open(path)?),
+            inner: runtime::Streamed::new(crate::io::wav::Reader::open(path)?),
             realtime: opts.realtime,
             start: Instant::now(),
             pushed: 0,

@@ -62,7 +62,7 @@ impl Canvas {
 
     /// Draws `p` into `rgb` (`rgb_len` bytes).
     pub fn draw(&self, p: &Picture<'_>, rgb: &mut [u8]) -> Result<(), String> {
-        crate::plot::fonts();
+        crate::animate::plot::fonts();
         let root = BitMapBackend::with_buffer(rgb, (self.width, self.height)).into_drawing_area();
         root.fill(&BACKGROUND).map_err(|e| e.to_string())?;
         let s = self.width as f32 / self.frame.0.max(1.0);

@@ -60,7 +60,7 @@ fn fmt(v: Option<f64>, digits: usize) -> String {
 /// The card's Markdown.
 pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
     let m = Model::from_bytes(s.bytes)?;
-    let req = crate::runtime::requirements(&m)?;
+    let req = crate::convert::runtime::requirements(&m)?;
     let d = m.dims();
     let b = m.blob();
     let cfg = m.mfsc_config();
@@ -339,7 +339,7 @@ mod tests {
 
     #[test]
     fn the_card_carries_the_reports_figures_and_the_file_s_own() {
-        let bytes = include_bytes!("../../models/tiny-multimodal.sfm");
+        let bytes = include_bytes!("../../../models/tiny-multimodal.sfm");
         let json = |s: &str| -> Value { serde_json::from_str(s).unwrap() };
         let run = json(
             r#"{"options": {"device": "flex", "learning_rate": 0.001, "batch": 128,

@@ -13,7 +13,7 @@
 // Linear algebra reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use crate::landmarks::Shape;
+use crate::io::landmarks::Shape;
 use speechface::landmarks::LANDMARK_COUNT;
 
 /// Coordinates per shape (`x0, y0, x1, y1, …`).

@@ -14,8 +14,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use speechface::phones::Phone;
 
-use crate::labels::PhoneSegment;
-use crate::landmarks::{GapReport, Shape};
+use crate::io::labels::PhoneSegment;
+use crate::io::landmarks::{GapReport, Shape};
 
 /// Format version of `corpus.json`.
 pub const CORPUS_VERSION: u32 = 1;
@@ -177,10 +177,10 @@ pub enum CorpusError {
     },
     /// A label file was wrong.
     #[error(transparent)]
-    Label(#[from] crate::labels::LabelError),
+    Label(#[from] crate::io::labels::LabelError),
     /// A landmark file was wrong.
     #[error(transparent)]
-    Landmarks(#[from] crate::landmarks::LandmarkError),
+    Landmarks(#[from] crate::io::landmarks::LandmarkError),
     /// An audio file was wrong.
     #[error(transparent)]
     Audio(#[from] crate::Error),
@@ -254,7 +254,7 @@ impl Manifest {
     pub fn load(&self, dir: &Path, i: usize) -> Result<Utterance, CorpusError> {
         let entry = self.utterances[i].clone();
         let lm_path = dir.join("landmarks").join(format!("{}.csv", entry.id));
-        let track = crate::landmarks::read_csv(&lm_path)?;
+        let track = crate::io::landmarks::read_csv(&lm_path)?;
         let audio_path = if entry.audio.is_absolute() {
             entry.audio.clone()
         } else {
