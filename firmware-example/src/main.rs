@@ -192,7 +192,7 @@ fn run() -> Result<(), Failure> {
         "measure: 4000 nops count as {=u64} instructions",
         counter.since(t)
     );
-    let cases = kernel_check()? + pool_check()? + f32_check()?;
+    let cases = kernel_check()? + pool_check()? + f32_check()? + fixed_check()?;
     defmt::println!("kernels: fast = reference on {=u32} cases", cases);
     mfsc_check(wav)?;
     mfsc_count(wav, &counter)?;
@@ -347,6 +347,87 @@ fn fill_real(buf: &mut [f32], next: &mut impl FnMut() -> u32) {
     for e in buf {
         *e = (next() >> 8) as f32 / (1 << 23) as f32 - 0.5;
     }
+}
+
+/// The integer front-end's loops (the Armv7E-M instructions of `kernels::arm_fixed` where the
+/// build has them) against the reference on random data: the 512-point FFT, the window, the
+/// split and the filterbank runs; the number of cases.
+#[inline(never)]
+fn fixed_check() -> Result<u32, Failure> {
+    use speechface::kernels::{Aligned, fast, reference};
+    // Each kernel called through a pointer: one copy of each in the firmware, not one inlined
+    // here besides the front-end's.
+    let ref_fft: fn(&mut [i32; 512], &[i16; 512]) -> i32 =
+        core::hint::black_box(reference::fft_fixed::<512>);
+    let fast_fft: fn(&mut [i32; 512], &[i16; 512]) -> i32 =
+        core::hint::black_box(fast::fft_fixed::<512>);
+    let ref_split: fn(&mut [i32], &mut [i32], &[i16]) -> u32 =
+        core::hint::black_box(reference::split_fixed);
+    let fast_split: fn(&mut [i32], &mut [i32], &[i16]) -> u32 =
+        core::hint::black_box(fast::split_fixed);
+    type Bands = fn(&[i32], &[u16], u32) -> [(u64, u32); 2];
+    let ref_bands: Bands = core::hint::black_box(reference::band_run_fixed);
+    let fast_bands: Bands = core::hint::black_box(fast::band_run_fixed);
+    type Window = fn(&[i32], &[u16], (u32, u32), &mut [i32], usize, u32);
+    let ref_window: Window = core::hint::black_box(reference::window_fixed);
+    let fast_window: Window = core::hint::black_box(fast::window_fixed);
+    let mut next = xorshift(0x3C6E_F372);
+    let mut twiddles = Aligned([0i16; 512]);
+    reference::twiddles_fixed(&mut twiddles.0);
+    let mut cases = 0;
+    let (mut a, mut b) = (Aligned([0i32; 512]), Aligned([0i32; 512]));
+    for round in core::hint::black_box([0u32, 1, 2]) {
+        for v in a.0.iter_mut() {
+            *v = (next() as i32) >> (5 + round);
+        }
+        b.0 = a.0;
+        let sa = ref_fft(&mut a.0, &twiddles.0);
+        let sb = fast_fft(&mut b.0, &twiddles.0);
+        if sa != sb || a.0 != b.0 {
+            return Err(Failure::Kernel { n: 512, rows: 1 });
+        }
+        let (lo, hi) = a.0.split_at_mut(256);
+        let (blo, bhi) = b.0.split_at_mut(256);
+        let (ta, tb) = (
+            ref_split(lo, hi, &twiddles.0),
+            fast_split(blo, bhi, &twiddles.0),
+        );
+        if ta != tb || a.0 != b.0 {
+            return Err(Failure::Kernel { n: 256, rows: 2 });
+        }
+        let drop = round * 5;
+        for (from, to) in [(1usize, 255usize), (7, 8), (40, 97)] {
+            let (bins, rise) = (&a.0[2 * from..2 * to], &mut [0u16; 256][..to - from]);
+            for r in rise.iter_mut() {
+                *r = (next() % 16_385) as u16;
+            }
+            if ref_bands(bins, rise, drop) != fast_bands(bins, rise, drop) {
+                return Err(Failure::Kernel {
+                    n: to - from,
+                    rows: 3,
+                });
+            }
+            cases += 1;
+        }
+        let mut window = Aligned([0u16; 400]);
+        for w in window.0.iter_mut() {
+            *w = (next() % 32_768) as u16;
+        }
+        let samples = &b.0[..400];
+        let shift = if round == 1 { (0, 3) } else { (round, 0) };
+        for (from, len) in [(0usize, 400usize), (37, 126)] {
+            let (y, w) = (&samples[..len], &window.0[..len]);
+            let (mut p, mut q) = (Aligned([0i32; 512]), Aligned([0i32; 512]));
+            ref_window(y, w, shift, &mut p.0, from, 8);
+            fast_window(y, w, shift, &mut q.0, from, 8);
+            if p.0 != q.0 {
+                return Err(Failure::Kernel { n: len, rows: 4 });
+            }
+            cases += 1;
+        }
+        cases += 2;
+    }
+    Ok(cases)
 }
 
 /// Max-pooling and the input's transpose against the reference: the number of cases.

@@ -143,8 +143,9 @@ pub fn expected_log(front_end: FrontEnd) -> String {
         u32::from_be_bytes([key[0], key[1], key[2], key[3]])
     )
     .unwrap();
-    // The firmware's own check of its DSP kernels against the reference kernels (29 shapes).
-    writeln!(s, "kernels: fast = reference on 29 cases").unwrap();
+    // The firmware's own check of its kernels against the reference kernels (29 shapes of the
+    // network's and the f32 front-end's, 21 of the integer front-end's).
+    writeln!(s, "kernels: fast = reference on 50 cases").unwrap();
     let mfsc = runtime_mfsc(&MfscConfig::grid(16_000), audio.samples());
     writeln!(
         s,

@@ -25,7 +25,8 @@
 //! On x86-64, [`x86`] runs the portable row loop compiled for AVX2 or AVX-512 when the processor
 //! has them.
 //!
-//! This is the one module of the crate with `unsafe` code: on Arm all of it `asm!`, the
+//! This and [`super::arm_fixed`] (the integer front-end's loops, under the same rules) are
+//! the modules of the crate with `unsafe` code: on Arm all of it `asm!`, the
 //! instructions as single-instruction statements with no memory access, and loops that read
 //! (and for the convolution, window and filterbank, write) only the slices they are given. Each
 //! block has its `// SAFETY:` comment, and all of it is built only for `target_arch = "arm"`

@@ -311,3 +311,84 @@ pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f3
         dense_f32(&x[p * c..p * c + span], w, row);
     }
 }
+
+/// See [`super::reference::fft_fixed`]: the same butterflies, two stages per pass over the data
+/// (radix 2²): per column `p` of a group of `4m` values, `x0 … x3` at `p, p + m, p + 2m,
+/// p + 3m`, the span-`m` butterflies `(x0, x1)` and `(x2, x3)` with `W_{2m}^p`, then the
+/// span-`2m` ones `(x0, x2)` with `W_{4m}^p` and `(x1, x3)` with `W_{4m}^{p+m}`; a last radix-2
+/// stage when `log₂(N/2)` is odd. Every butterfly is the reference's, on the same inputs, so
+/// the bits are (tested). On Armv7E-M with the `dsp` feature and `N = 512`, the passes are
+/// [`super::arm_fixed`]'s column loops.
+pub fn fft_fixed<const N: usize>(buf: &mut [i32; N], twiddles: &[i16; N]) -> i32 {
+    let n = N / 2;
+    let (mut m, mut stages) = (1, 0);
+    while 4 * m <= n {
+        if !super::arm_fixed::fft_fixed_pass(buf, twiddles, m) {
+            fft_fixed_pass(buf, twiddles, m);
+        }
+        m *= 4;
+        stages += 2;
+    }
+    if m < n {
+        super::reference::fft_fixed_stage(buf, twiddles, m);
+        stages += 1;
+    }
+    stages
+}
+
+/// One radix-2² pass of span `m` of [`fft_fixed`] in plain Rust (`buf`: `N = buf.len()` i32s,
+/// `twiddles` `W_N^k` for `k < N/2`).
+pub fn fft_fixed_pass(buf: &mut [i32], twiddles: &[i16], m: usize) {
+    use super::reference::{butterfly_fixed as bf, twiddled as t};
+    let len = buf.len();
+    // W_{2m}^p = W_N^{p·s1}, W_{4m}^p = W_N^{p·s2}, W_{4m}^{p+m} = W_N^{p·s2 + N/4}.
+    let (s1, s2) = (len / (2 * m).max(1), len / (4 * m).max(1));
+    for group in buf.chunks_exact_mut(8 * m) {
+        let (h0, h1) = group.split_at_mut(4 * m);
+        let (q0, q1) = h0.split_at_mut(2 * m);
+        let (q2, q3) = h1.split_at_mut(2 * m);
+        let columns = q0
+            .chunks_exact_mut(2)
+            .zip(q1.chunks_exact_mut(2))
+            .zip(q2.chunks_exact_mut(2).zip(q3.chunks_exact_mut(2)));
+        for (p, ((x0, x1), (x2, x3))) in columns.enumerate() {
+            let w = p * s1;
+            bf(x0, x1, t(x1, twiddles, w));
+            bf(x2, x3, t(x3, twiddles, w));
+            bf(x0, x2, t(x2, twiddles, p * s2));
+            bf(x1, x3, t(x3, twiddles, p * s2 + len / 4));
+        }
+    }
+}
+
+/// See [`super::reference::window_fixed`]; on Armv7E-M with the `dsp` feature, one loop of
+/// instructions ([`super::arm_fixed`]), for pair runs whose window is word-aligned.
+#[inline]
+pub fn window_fixed(
+    y: &[i32],
+    w: &[u16],
+    shift: (u32, u32),
+    out: &mut [i32],
+    from: usize,
+    bits: u32,
+) {
+    if !super::arm_fixed::window_fixed(y, w, shift, out, from, bits) {
+        super::reference::window_fixed(y, w, shift, out, from, bits);
+    }
+}
+
+/// See [`super::reference::band_run_fixed`]; on Armv7E-M with the `dsp` feature, one loop of
+/// 13 instructions per bin ([`super::arm_fixed`]).
+#[inline]
+pub fn band_run_fixed(bins: &[i32], rise: &[u16], drop: u32) -> [(u64, u32); 2] {
+    super::arm_fixed::band_run_fixed(bins, rise, drop)
+        .unwrap_or_else(|| super::reference::band_run_fixed(bins, rise, drop))
+}
+
+/// See [`super::reference::split_fixed`]; on Armv7E-M with the `dsp` feature and the 512-point
+/// transform's shape, one loop of 29 instructions per pair of bins ([`super::arm_fixed`]).
+#[inline]
+pub fn split_fixed(low: &mut [i32], high: &mut [i32], twiddles: &[i16]) -> u32 {
+    super::arm_fixed::split_fixed(low, high, twiddles)
+        .unwrap_or_else(|| super::reference::split_fixed(low, high, twiddles))
+}

@@ -1,9 +1,12 @@
-//! The inner loops of the network and of the MFSC front-end, each twice:
+//! The inner loops of the network and of the MFSC front-ends, each twice:
 //! [`reference`](mod@reference), written for clarity, and [`fast`], the one the runtime runs,
-//! written for speed ([`dsp`] holds the instruction-level versions `fast` picks on Arm). They
-//! agree bit for bit (tests below and the firmware example's self-test compare them on random
-//! data), including the `f32` kernels: the fast ones change which outputs are computed together,
-//! never the order in which one output's terms are added.
+//! written for speed ([`dsp`] and [`arm_fixed`] hold the instruction-level versions `fast` picks
+//! on Arm). They agree bit for bit (tests below and the firmware example's self-test compare
+//! them on random data; the firmware's MFSC hashes compare the integer front-end's loops with the
+//! host's on every core), including the `f32` kernels: the fast ones change which outputs are
+//! computed together, never the order in which one output's terms are added. The integer
+//! front-end's arithmetic (`mfsc::MfscFixed`) is defined here too: [`reference::mulw`],
+//! [`reference::fft_fixed`], [`reference::split_fixed`], [`reference::band_run_fixed`].
 //!
 //! # Layouts
 //! - Dense weights `[out][in]` row-major (one output channel's weights contiguous); int8 as the
@@ -15,9 +18,16 @@
 //! Lengths are checked by the callers (the model loader and [`crate::network`]); a kernel given
 //! inconsistent lengths computes over the overlap and never panics.
 
+pub mod arm_fixed;
 pub mod dsp;
 pub mod fast;
 pub mod reference;
+
+/// A value on an 8-byte boundary: the integer front-end's tables and buffers, which the Armv7E-M
+/// loops read as words and pairs of words ([`arm_fixed`] declines unaligned tables).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(8))]
+pub struct Aligned<T>(pub T);
 
 /// A complex FFT bin (`#[repr(C)] { re, im }`), as [`microfft`] returns them: the input of the
 /// filterbank kernels.
@@ -115,6 +125,10 @@ mod tests {
                 .wrapping_mul(6_364_136_223_846_793_005)
                 .wrapping_add(1_442_695_040_888_963_407);
             (self.0 >> 33) as u32
+        }
+        /// Any 32-bit value.
+        fn i32(&mut self) -> i32 {
+            ((self.next() << 1) ^ self.next()) as i32
         }
         fn i8(&mut self) -> i8 {
             ((self.next() % 255) as i32 - 127) as i8
@@ -251,5 +265,153 @@ mod tests {
         let mut b = [0i8; 3];
         fast::transpose_i8(&[1; 16], 4, 4, &mut b);
         fast::max_pool_i8(&[1; 5], 9, 4, 2, 2, &mut b);
+    }
+
+    fn twiddles<const N: usize>() -> [i16; N] {
+        let mut t = [0i16; N];
+        reference::twiddles_fixed(&mut t);
+        t
+    }
+
+    fn fft_agrees<const N: usize>(rng: &mut Lcg) {
+        let tw = twiddles::<N>();
+        for round in 0..20 {
+            // Values of up to 27 bits, as the front-end gives the FFT; some rounds extreme.
+            let mut x = [0i32; N];
+            for v in x.iter_mut() {
+                *v = match round {
+                    0 => (1 << 27) - 1,
+                    1 => -(1 << 27),
+                    _ => rng.i32() >> 5,
+                };
+            }
+            let (mut a, mut b) = (x, x);
+            let sa = reference::fft_fixed::<N>(&mut a, &tw);
+            let sb = fast::fft_fixed::<N>(&mut b, &tw);
+            assert_eq!(sa, sb, "N = {N}");
+            assert_eq!(sa, (N / 2).trailing_zeros() as i32);
+            assert!(a == b, "N = {N}, round {round}");
+        }
+    }
+
+    #[test]
+    fn the_integer_fft_two_stages_at_a_time_is_the_radix_2_one_bit_for_bit() {
+        let mut rng = Lcg(0x5EED_F00D);
+        fft_agrees::<16>(&mut rng);
+        fft_agrees::<32>(&mut rng);
+        fft_agrees::<256>(&mut rng);
+        fft_agrees::<512>(&mut rng);
+        fft_agrees::<1024>(&mut rng);
+        fft_agrees::<2048>(&mut rng);
+    }
+
+    #[test]
+    fn the_integer_fft_is_a_scaled_dft() {
+        // A complex exponential at bin 5 of 256: its energy lands there (256 × its amplitude,
+        // scaled by 1/256), the other bins below 2·10⁻⁵ of it (the Q15 twiddles' spurs, about
+        // −100 dB).
+        const N: usize = 512;
+        let tw = twiddles::<N>();
+        let n = N / 2;
+        let mut x = [0i32; N];
+        for i in 0..n {
+            let phase = 2.0 * core::f64::consts::PI * 5.0 * i as f64 / n as f64;
+            let r = i.reverse_bits() >> (usize::BITS - n.trailing_zeros());
+            x[2 * r] = libm::round(libm::cos(phase) * f64::from(1 << 26)) as i32;
+            x[2 * r + 1] = libm::round(libm::sin(phase) * f64::from(1 << 26)) as i32;
+        }
+        let stages = fast::fft_fixed::<N>(&mut x, &tw);
+        assert_eq!(stages, 8);
+        for k in 0..n {
+            let (re, im) = (f64::from(x[2 * k]), f64::from(x[2 * k + 1]));
+            let expect = if k == 5 { f64::from(1 << 26) } else { 0.0 };
+            let tol = 2e-5 * f64::from(1 << 26);
+            assert!(
+                (re - expect).abs() < tol && im.abs() < tol,
+                "bin {k}: {re} {im}"
+            );
+        }
+    }
+
+    #[test]
+    fn both_forms_of_the_half_product_agree() {
+        use reference::{mulw, mulw_halves};
+        let mut rng = Lcg(0x1234_5678);
+        let wide = |x: i32, c: i32| ((i64::from(x) * i64::from(c)) >> 16) as i32;
+        let edges = [
+            0,
+            1,
+            -1,
+            0xFFFF,
+            0x1_0000,
+            -0x1_0000,
+            i32::MAX,
+            i32::MIN,
+            12_345_678,
+        ];
+        for &x in &edges {
+            for c in [-32_767, -1, 0, 1, 23_170, 32_767] {
+                assert_eq!(mulw_halves(x, c), wide(x, c), "{x} {c}");
+                assert_eq!(mulw(x, c), wide(x, c), "{x} {c}");
+            }
+        }
+        for _ in 0..200_000 {
+            let x = rng.i32();
+            let c = ((rng.next() % 65_535) as i32) - 32_767;
+            assert_eq!(mulw_halves(x, c), wide(x, c), "{x} {c}");
+            assert_eq!(mulw(x, c), wide(x, c), "{x} {c}");
+        }
+    }
+
+    #[test]
+    fn the_armv6m_forms_of_the_wide_products_are_exact() {
+        use reference::{mul_u32, mul_u32_halves, square, square_halves};
+        let mut rng = Lcg(0x9E37_79B9);
+        for x in [0, 1, -1, i32::MAX, i32::MIN, 0xFFFF, 0x1_0000, -0x1_0000] {
+            let wide = (i64::from(x) * i64::from(x)) as u64;
+            assert_eq!(square_halves(x), wide, "{x}");
+            assert_eq!(square(x), wide, "{x}");
+        }
+        for _ in 0..200_000 {
+            let x = rng.i32();
+            let wide = (i64::from(x) * i64::from(x)) as u64;
+            assert_eq!(square_halves(x), wide, "{x}");
+            assert_eq!(square(x), wide, "{x}");
+            let a = rng.i32() as u32;
+            let b = rng.next() % 65_537;
+            assert_eq!(mul_u32_halves(a, b), u64::from(a) * u64::from(b), "{a} {b}");
+            assert_eq!(mul_u32(a, b), u64::from(a) * u64::from(b));
+        }
+    }
+
+    #[test]
+    fn the_integer_window_and_band_kernels_agree() {
+        let mut rng = Lcg(0xB0A7);
+        for round in 0..50 {
+            let pairs = 1 + round * 3;
+            let y: std::vec::Vec<i32> = (0..2 * pairs).map(|_| rng.i32() >> 3).collect();
+            let w: std::vec::Vec<u16> = (0..2 * pairs)
+                .map(|_| (rng.next() % 32_768) as u16)
+                .collect();
+            let shift = if round % 2 == 0 {
+                (round as u32 % 4, 0)
+            } else {
+                (0, round as u32 % 5)
+            };
+            let (mut a, mut b) = ([0i32; 512], [0i32; 512]);
+            let from = round % 50;
+            reference::window_fixed(&y, &w, shift, &mut a, from, 8);
+            fast::window_fixed(&y, &w, shift, &mut b, from, 8);
+            assert!(a == b, "window, round {round}");
+            let bins: std::vec::Vec<i32> = (0..2 * pairs).map(|_| rng.i32() >> 1).collect();
+            let rise: std::vec::Vec<u16> =
+                (0..pairs).map(|_| (rng.next() % 16_385) as u16).collect();
+            let drop = round as u32 % 13;
+            assert_eq!(
+                reference::band_run_fixed(&bins, &rise, drop),
+                fast::band_run_fixed(&bins, &rise, drop),
+                "bands, round {round}"
+            );
+        }
     }
 }

@@ -12,86 +12,66 @@
 //!    for 0.97), in an `i32`. (Rounding `y` to Q15 here would add white noise at the input's own
 //!    quantisation level after the filter that takes 30 dB off the low bands: their error on
 //!    quiet frames reached 4 ln units that way.)
-//! 3. **Window**: `y·w` with the Hamming window in Q15 (`round(w·32768)`), exact in 47 bits,
-//!    shifted (block floating point) by `bits(max |y|) + 15 − 27`: no value passes 27 bits.
+//! 3. **Window**, block floating point: the frame's samples shifted so that the largest has 28
+//!    bits (`y·2^s`, `s = 28 − bits(peak)`, the peak's bits from `y ^ (y >> 31)`, so
+//!    `−2²⁸ ≤ y·2^s < 2²⁸`), then `⌊y·2^s·w / 2¹⁶⌋` with the Hamming window in Q15
+//!    (`round(w·32768)`, at most 32 767): below 2²⁷.
 //! 4. **FFT**: the `N`-point real FFT as an `N/2`-point complex radix-2 FFT of the sample pairs
 //!    (decimation in time; the windowed values are written straight to their bit-reversed
-//!    places) and the real split, in 32-bit integers with Q15 twiddles (`round(·32768)`). Each
-//!    stage halves its outputs, so no value ever needs more than 30 bits; a complex product is
-//!    `(⌊(a·c − b·d) / 2¹⁵⌋, ⌊(a·d + b·c) / 2¹⁵⌋)`, taken in 32-bit products on Armv6-M (no
-//!    32 × 32 → 64-bit multiply there), in 64-bit ones elsewhere.
-//! 5. **Power** `(2X_re)² + (2X_im)²` in 64 bits, shifted right so that `2·max²` of the frame's
-//!    largest component fits `63 − 15 − log₂(N/2)` bits (40 at 512 points); the **filterbank**
-//!    with Q15 weights (`w` and `32 768 − w`), summed exactly in 64 bits.
+//!    places) and the real split, in 32-bit integers with Q15 twiddles (`round(·32768)`,
+//!    clamped to ±32 767). The one product is `mulw(x, c) = ⌊x·c / 2¹⁶⌋` (half of `x·c`: Armv7E-M's
+//!    `SMULWB`, a high-word multiply elsewhere, two 32-bit products on Armv6-M); a butterfly of `a`
+//!    and `b` with `w` takes `t = (mulw(b_re, w_re) − mulw(b_im, w_im), mulw(b_re, w_im) +
+//!    mulw(b_im, w_re))` (`b >> 1` for `w = 1`) and gives `(a >> 1) ± t`: each stage halves, so
+//!    no value passes 29 bits. The split gives `X[k] = (E >> 1) − i·t` from `E = Z[k] + conj
+//!    Z[N/2−k]` and `t` the same half product of `O = Z[k] − conj Z[N/2−k]` and `W^k`
+//!    ([`crate::kernels::reference`] defines each step; on Armv7E-M `kernels::arm_fixed` runs
+//!    them two stages at a time, the same bits).
+//! 5. **Power** from the bins' components shifted so that the largest of the frame (its bits
+//!    from `v ^ (v >> 31)`) has at most `(48 − log₂(N/2)) / 2` bits (20 at 512 points): `p =
+//!    re² + im²` exact in 64 bits; the **filterbank** with Q14 weights (`w` and `16 384 − w`),
+//!    summed exactly (each power's 32-bit halves apart, then joined): below 2⁶³.
 //! 6. **Log**: `log₂` of each band from its leading bit and a 129-entry table of `log₂(1 + f)`
-//!    (Q24, linear interpolation), plus the frame's exponent, times `ln 2` (Q30): `ln(E_b)` in
-//!    Q20 (`2⁻²⁰` steps), handed out as `f32` (the conversion and the scaling by `2⁻²⁰` are
-//!    correctly rounded: the same bits everywhere). Bands at or below the float path's floor
-//!    `1e-10` give the float path's `ln(1e-10)` exactly.
+//!    (Q22, linear interpolation on 14 bits), plus the frame's exponent, times `ln 2` (Q30, the
+//!    high word of one 32 × 32-bit product): `ln(E_b)` in Q20 (`2⁻²⁰` steps), handed out as
+//!    `f32` (the conversion and the scaling by `2⁻²⁰` are correctly rounded: the same bits
+//!    everywhere). Bands at or below the float path's floor `1e-10` give the float path's
+//!    `ln(1e-10)` exactly.
 //!
 //! Against the `f32` front-end on the 16 bundled real clips the mean absolute difference is
-//! about 10⁻⁴ ln units and the largest 0.03 (`tests/tests/mfsc_fixed.rs`; docs/mfsc.md).
+//! about 1.2·10⁻⁴ ln units and the largest 0.032 (`tests/tests/mfsc_fixed.rs`; docs/mfsc.md).
+//! On the Cortex-M4F it takes 29 575 instructions per frame (2026-12-18; 102 826 with the
+//! first, radix-2 code in plain Rust).
 
 use super::config::{ENERGY_FLOOR, Geometry, MAX_BANDS, MfscConfig};
 use super::extractor::{Frame, Repairs};
 use super::filterbank::{self, NO_SEGMENT};
 use crate::Error;
+use crate::kernels::reference::{self, mulw, ones_abs, reversed};
+use crate::kernels::{Aligned, fast};
 
 /// The pre-emphasis coefficient in Q15: 31 785 / 32 768 = 0.969 998.
 const PREEMPHASIS_Q15: i32 = 31_785;
 /// Entries of the `log₂(1 + f)` table, `f = i / (LOG_TABLE − 1)`.
 const LOG_TABLE: usize = 129;
 /// Fraction bits of the table and of `log₂` values.
-const LOG2_BITS: u32 = 24;
+const LOG2_BITS: u32 = 22;
 /// Fraction bits of the `ln` values handed out.
 const LN_BITS: u32 = 20;
 /// `ln 2` in Q30.
 const LN2_Q30: i64 = 744_261_118;
-/// Bits of the largest windowed value going into the FFT.
-const FFT_INPUT_BITS: u32 = 27;
-/// Bits of the largest bin power summed into the bands for an `n`-point FFT: weighted by at
-/// most 2¹⁵ and summed over at most `n/2` bins, a band stays below 2⁶³ (40 bits at 512 points).
-const fn power_bits(n: usize) -> u32 {
-    63 - 15 - (n / 2).trailing_zeros()
-}
-
-/// `x·w / 2¹⁵` rounded down, with `x = (xr, xi)` a value (`|xr|, |xi| < 2²⁹`) and `w = (wr, wi)`
-/// a Q15 twiddle (`|wr|, |wi| ≤ 2¹⁵`): `(⌊(xr·wr − xi·wi) / 2¹⁵⌋, ⌊(xr·wi + xi·wr) / 2¹⁵⌋)`,
-/// with 64-bit products where the core has a 32 × 32 → 64-bit multiply.
-#[inline(always)]
-#[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
-fn cmul_q15(xr: i32, xi: i32, wr: i32, wi: i32) -> (i32, i32) {
-    let (xr, xi, wr, wi) = (i64::from(xr), i64::from(xi), i64::from(wr), i64::from(wi));
-    (
-        ((xr * wr - xi * wi) >> 15) as i32,
-        ((xr * wi + xi * wr) >> 15) as i32,
-    )
-}
-
-/// [`cmul_q15`] on Armv6-M, which multiplies 32 × 32 → 32 bits only (of the Arm targets, only
-/// Armv6-M lacks 32-bit atomics, hence the `cfg`): [`cmul_q15_halves`]. The same values
-/// (tested).
-#[inline(always)]
-#[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
-fn cmul_q15(xr: i32, xi: i32, wr: i32, wi: i32) -> (i32, i32) {
-    cmul_q15_halves(xr, xi, wr, wi)
-}
-
-/// [`cmul_q15`] in 32-bit products: with `x = h·2¹⁵ + l`, `0 ≤ l < 2¹⁵`, `(a·w − b·v) / 2¹⁵ =
-/// (h_a·w − h_b·v) + (l_a·w − l_b·v) / 2¹⁵`, whose first part is an integer, so the floor is
-/// `(h_a·w − h_b·v) + ⌊(l_a·w − l_b·v) / 2¹⁵⌋`; no product or sum passes 2³¹.
-#[inline(always)]
-#[cfg_attr(
-    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
-    allow(dead_code)
-)]
-fn cmul_q15_halves(xr: i32, xi: i32, wr: i32, wi: i32) -> (i32, i32) {
-    let (hr, lr) = (xr >> 15, xr & 0x7FFF);
-    let (hi, li) = (xi >> 15, xi & 0x7FFF);
-    (
-        (hr * wr - hi * wi) + ((lr * wr - li * wi) >> 15),
-        (hr * wi + hi * wr) + ((lr * wi + li * wr) >> 15),
-    )
+/// Bits of the pre-emphasised samples after the frame's block-floating-point shift
+/// (`−2²⁸ ≤ y < 2²⁸`), so that the windowed values going into the FFT stay below 2²⁷.
+const SAMPLE_BITS: u32 = 28;
+/// The largest Q15 window value, 32 767, so that each is a signed 16-bit operand (`SMULWB`'s).
+const Q15_MAX: f64 = 32767.0;
+/// Fraction bits of the filterbank's weights (`w` and `2¹⁴ − w`).
+const WEIGHT_BITS: u32 = 14;
+/// Bits of the largest spectral component squared into the band powers, for an `n`-point FFT:
+/// a power is then at most `2^(2·bits + 1)`, and a band's sum of them, weighted by at most
+/// `2^WEIGHT_BITS` over at most `n/2` bins, stays below 2⁶³ (20 bits at 512 points).
+const fn component_bits(n: usize) -> u32 {
+    (63 - WEIGHT_BITS - (n / 2).trailing_zeros() - 1) / 2
 }
 
 /// Streaming integer MFSC extractor for an FFT of `N` points: the API of
@@ -103,15 +83,19 @@ fn cmul_q15_halves(xr: i32, xi: i32, wr: i32, wi: i32) -> (i32, i32) {
 pub struct MfscFixed<const N: usize> {
     geometry: Geometry,
     /// Hamming window in Q15, `W` values then zeros.
-    window: [u16; N],
+    window: Aligned<[u16; N]>,
     /// The twiddles `W_N^k = (cos, −sin)(2πk/N)` for `k < N/2` in Q15, interleaved
     /// (`round(·32768)`; `k = 0`, which would need 32 768, is never read: it is the trivial
     /// butterfly).
-    twiddles: [i16; N],
+    twiddles: Aligned<[i16; N]>,
     /// Per bin `k = 0..=N/2`: its filterbank segment.
     segment: [u8; N],
-    /// Per bin: the weight towards the upper filter of its segment, Q15 (`0 ..= 32768`).
+    /// Per bin: the weight towards the upper filter of its segment, Q14 (`0 ..= 16384`).
     rise: [u16; N],
+    /// Per segment `s ≤ bands`: the end of its interior bins (segment `s` is bins
+    /// `runs[s − 1] .. runs[s]`, segment 0 from `inside.0`; an empty segment ends where the one
+    /// before it does).
+    runs: [u16; MAX_BANDS + 1],
     /// The interior bins (`1 ≤ k < N/2`) inside the filterbank: `inside.0 .. inside.1`.
     inside: (u16, u16),
     /// `log₂(1 + i/128)` in Q24.
@@ -177,10 +161,11 @@ impl<const N: usize> MfscFixed<N> {
                 ratio: 1,
                 bands: 0,
             },
-            window: [0; N],
-            twiddles: [0; N],
+            window: Aligned([0; N]),
+            twiddles: Aligned([0; N]),
             segment: [NO_SEGMENT; N],
             rise: [0; N],
+            runs: [0; MAX_BANDS + 1],
             inside: (0, 0),
             log2: [0; LOG_TABLE],
             ring: [0; N],
@@ -203,17 +188,13 @@ impl<const N: usize> MfscFixed<N> {
     pub(crate) fn fill(&mut self, config: &MfscConfig, geometry: Geometry) {
         let w = geometry.window;
         let denom = (w - 1) as f64;
-        self.window = [0; N];
-        for (n, v) in self.window.iter_mut().take(w).enumerate() {
+        self.window = Aligned([0; N]);
+        for (n, v) in self.window.0.iter_mut().take(w).enumerate() {
             let phase = 2.0 * core::f64::consts::PI * n as f64 / denom;
-            *v = libm::round((0.54 - 0.46 * libm::cos(phase)) * 32768.0) as u16;
+            *v = libm::round((0.54 - 0.46 * libm::cos(phase)) * 32768.0).min(Q15_MAX) as u16;
         }
-        self.twiddles = [0; N];
-        let q15 = |v: f64| libm::round(v * 32768.0).clamp(-32768.0, 32767.0) as i16;
-        for (k, pair) in self.twiddles.chunks_exact_mut(2).enumerate().skip(1) {
-            let phase = 2.0 * core::f64::consts::PI * k as f64 / N as f64;
-            pair.copy_from_slice(&[q15(libm::cos(phase)), q15(-libm::sin(phase))]);
-        }
+        self.twiddles = Aligned([0; N]);
+        reference::twiddles_fixed(&mut self.twiddles.0);
         let mut rise = [0.0f32; N];
         self.segment = [NO_SEGMENT; N];
         filterbank::tabulate(
@@ -226,7 +207,7 @@ impl<const N: usize> MfscFixed<N> {
             f64::from(config.f_hi_hz()),
         );
         for (r, &f) in self.rise.iter_mut().zip(&rise) {
-            *r = libm::round(f64::from(f) * 32768.0) as u16;
+            *r = libm::round(f64::from(f) * f64::from(1u32 << WEIGHT_BITS)) as u16;
         }
         let half = N / 2;
         let seg = self.segment.get(..half).unwrap_or(&[]);
@@ -237,6 +218,16 @@ impl<const N: usize> MfscFixed<N> {
             .map_or(lo, |k| k + 1)
             .max(lo);
         self.inside = (lo as u16, hi as u16);
+        // The filterbank's segments only grow with the bin, and inside it every bin has one.
+        self.runs = [lo as u16; MAX_BANDS + 1];
+        for (k, &s) in seg.iter().enumerate().take(hi).skip(lo) {
+            if let Some(end) = self.runs.get_mut(usize::from(s)) {
+                *end = (k + 1) as u16;
+            }
+        }
+        for s in 1..self.runs.len() {
+            self.runs[s] = self.runs[s].max(self.runs[s - 1]);
+        }
         for (i, v) in self.log2.iter_mut().enumerate() {
             let f = 1.0 + i as f64 / (LOG_TABLE - 1) as f64;
             *v = libm::round(libm::log2(f) * f64::from(1u32 << LOG2_BITS)) as u32;
@@ -400,71 +391,106 @@ impl<const N: usize> MfscFixed<N> {
         let bands = self.geometry.bands;
         let sums = self.sums.get_mut(..bands).unwrap_or(&mut []);
         sums.fill(0);
-        // 1. The window's samples that exist: positions lo..hi, sample t = start + n at t mod N.
-        let w = self.geometry.window.min(N) as i64;
-        let lo = (-start).clamp(0, w) as usize;
-        let hi = (self.pushed as i64 - start).clamp(lo as i64, w) as usize;
-        let first = (start + lo as i64) as u64 as usize & (N - 1);
-        let (tail, head) = self.ring.split_at_checked(first).unwrap_or((&[], &[]));
-        // The ring from `first` to its end, then from its start: the samples in window order.
-        let samples = head.iter().chain(tail).take(hi - lo);
-        // 2. Block floating point from the samples' peak: y·w has at most bits(y) + 15 bits;
-        //    shifted to FFT_INPUT_BITS. `exponent`: data = true value · 2^exponent (y·w is
-        //    true · 2^45).
-        let peak = samples.clone().fold(0u32, |p, &y| p | y.unsigned_abs());
-        let mut exponent: i32 = 45;
+        // 1. The window's samples that exist: positions lo..hi; position t is the sample
+        //    start + t, at (start + t) mod N in the ring.
+        let w = self.geometry.window.min(N);
+        let lo = (-start).clamp(0, w as i64) as usize;
+        let hi = (self.pushed as i64 - start).clamp(lo as i64, w as i64) as usize;
+        let base = start as u64 as usize;
+        let ring = &self.ring;
+        let at = |t: usize| ring[base.wrapping_add(t) & (N - 1)];
+        // 2. Block floating point from the samples' peak: y·2^s has SAMPLE_BITS bits, and the
+        //    windowed value ⌊y·2^s·w / 2¹⁶⌋ one less. `exponent`: data = true value · 2^exponent
+        //    (y is true · 2³⁰, w true · 2¹⁵).
+        //    The peak's bits from `ones_abs` (`−2^b ≤ y < 2^b`), over the window's samples in
+        //    the ring: to its end, then from its start.
+        let (wrapped, head) = ring.split_at(base.wrapping_add(lo) & (N - 1));
+        let head = head.get(..hi - lo).unwrap_or(head);
+        let wrapped = wrapped.get(..hi - lo - head.len()).unwrap_or(&[]);
+        let peak_of = |run: &[i32]| run.iter().fold(0u32, |p, &y| p | ones_abs(y));
+        let mut peak = peak_of(head) | peak_of(wrapped);
         if peak == 0 {
-            let floor = self.floor_ln;
-            self.bands.iter_mut().for_each(|b| *b = floor);
-            return;
+            if head.iter().chain(wrapped).all(|&y| y == 0) {
+                let floor = self.floor_ln;
+                self.bands.iter_mut().for_each(|b| *b = floor);
+                return;
+            }
+            peak = 1; // only −1s
         }
-        let shift = (32 - peak.leading_zeros() as i32) + 15 - FFT_INPUT_BITS as i32;
-        exponent -= shift;
-        // 3. The windowed values go straight to their bit-reversed places (pairs of samples are
-        //    the complex FFT's inputs); everything else is zero.
-        self.fft = [0; N];
+        let s = SAMPLE_BITS as i32 - (32 - peak.leading_zeros() as i32);
+        let (left, right) = (s.max(0) as u32, (-s).max(0) as u32);
+        let mut exponent = 29 + s;
+        // 3. The windowed values go straight to the bit-reversed places of their pairs (pairs
+        //    of samples are the complex FFT's inputs); the rest is zero.
         let n = N / 2;
-        let window = self.window.get(lo..hi).unwrap_or(&[]);
-        let mut rev = BitReversed::new(n, lo / 2);
-        for (k, (&y, &win)) in samples.zip(window).enumerate() {
-            let v = i64::from(y) * i64::from(win);
-            let v = if shift >= 0 { v >> shift } else { v << -shift } as i32;
-            let pos = lo + k;
-            if let Some(slot) = self.fft.get_mut(2 * rev.at(pos / 2) + (pos & 1)) {
-                *slot = v;
+        let bits = n.trailing_zeros();
+        let window = &self.window.0;
+        let fft = &mut self.fft;
+        let first = base & (N - 1);
+        if lo == 0 && hi == w && w.is_multiple_of(2) && first.is_multiple_of(2) {
+            // The whole window, in its two runs of whole pairs.
+            let (w_head, w_wrapped) = window.split_at(head.len().min(N));
+            let shift = (left, right);
+            fast::window_fixed(head, w_head, shift, fft, 0, bits);
+            fast::window_fixed(wrapped, w_wrapped, shift, fft, head.len() / 2, bits);
+            for i in w / 2..n {
+                let r = reversed(i, bits) & (n - 1);
+                if let Some(slot) = fft.get_mut(2 * r..2 * r + 2) {
+                    slot.fill(0);
+                }
+            }
+        } else {
+            let value = |t: usize| mulw((at(t) << left) >> right, i32::from(window[t & (N - 1)]));
+            let get = |t: usize| if (lo..hi).contains(&t) { value(t) } else { 0 };
+            for i in 0..n {
+                let r = reversed(i, bits) & (n - 1);
+                fft[2 * r] = get(2 * i);
+                fft[2 * r + 1] = get(2 * i + 1);
             }
         }
-        // 4. FFT (every stage halves), then the split (2X).
-        exponent -= fft_halving::<N>(&mut self.fft, &self.twiddles);
-        exponent += 1;
-        split::<N>(&mut self.fft, &self.twiddles);
-        // 5. Power and filterbank: the bins inside the filterbank, their power shifted so the
-        //    largest fits `power_bits(N)` bits (from the largest component: p ≤ 2·max²), so that a
-        //    band's weighted sum of them stays below 2⁶⁴.
+        // 4. FFT (every stage halves), then the split, which also gathers the bins' largest
+        //    component.
+        exponent -= fast::fft_fixed::<N>(&mut self.fft, &self.twiddles.0);
+        let mut top = split::<N>(&mut self.fft, &self.twiddles.0);
+        // 5. Power and filterbank: the bins inside the filterbank, their components shifted so
+        //    that the largest (of all bins) has at most `component_bits(N)` bits, so that a
+        //    band's weighted sum of their powers stays below 2⁶³; bin by bin, each segment's
+        //    two sums (its upper band's rising edge, its lower band's falling edge) in
+        //    registers, added to the bands when the segment ends.
         let half = N / 2;
-        let (in_lo, in_hi) = (usize::from(self.inside.0), usize::from(self.inside.1));
-        let bins = self.fft.get(2 * in_lo..2 * in_hi).unwrap_or(&[]);
+        let in_lo = usize::from(self.inside.0);
         let nyquist = self.fft.get(1).copied().unwrap_or(0);
-        let nyq_inside = self.segment.get(half).is_some_and(|&s| s != NO_SEGMENT);
-        let mut top = bins.iter().fold(0u32, |p, v| p | v.unsigned_abs());
-        if nyq_inside {
-            top |= nyquist.unsigned_abs();
+        let nyq_segment = self.segment.get(half).copied().unwrap_or(NO_SEGMENT);
+        if nyq_segment != NO_SEGMENT {
+            top |= ones_abs(nyquist);
         }
-        let drop = (2 * (32 - top.leading_zeros()) + 1).saturating_sub(power_bits(N));
-        let segment = self.segment.get(in_lo..in_hi).unwrap_or(&[]);
-        let rise = self.rise.get(in_lo..in_hi).unwrap_or(&[]);
-        for ((pair, &seg), &up) in bins.chunks_exact(2).zip(segment).zip(rise) {
-            let p = (square(pair[0]) + square(pair[1])) >> drop;
-            add_bin(sums, seg, up, p);
+        let drop = (32 - top.leading_zeros()).saturating_sub(component_bits(N));
+        let total = |(lo, hi): (u64, u32)| lo + (u64::from(hi) << 32);
+        let mut add = |s: usize, [up, down]: [(u64, u32); 2]| {
+            if let Some(v) = sums.get_mut(s) {
+                *v += total(up);
+            }
+            if let Some(v) = s.checked_sub(1).and_then(|b| sums.get_mut(b)) {
+                *v += total(down);
+            }
+        };
+        let mut k = in_lo;
+        for (s, &end) in self.runs.iter().enumerate().take(bands + 1) {
+            let end = usize::from(end);
+            if end > k {
+                let bins = self.fft.get(2 * k..2 * end).unwrap_or(&[]);
+                let rise = self.rise.get(k..end).unwrap_or(&[]);
+                add(s, fast::band_run_fixed(bins, rise, drop));
+                k = end;
+            }
         }
-        if nyq_inside {
-            let p = square(nyquist) >> drop;
-            let seg = self.segment.get(half).copied().unwrap_or(NO_SEGMENT);
-            let up = self.rise.get(half).copied().unwrap_or(0);
-            add_bin(sums, seg, up, p);
+        if nyq_segment != NO_SEGMENT {
+            let rise = self.rise.get(half..=half).unwrap_or(&[]);
+            let run = reference::band_run_fixed(&[nyquist, 0], rise, drop);
+            add(usize::from(nyq_segment), run);
         }
-        // E_int = E_true · 2^(2·exponent − drop + 15)
-        exponent = 2 * exponent - drop as i32 + 15;
+        // E_int = E_true · 2^(2·(exponent − drop) + WEIGHT_BITS)
+        exponent = 2 * (exponent - drop as i32) + WEIGHT_BITS as i32;
         // 6. Logarithms.
         for (out, &e) in self.bands.iter_mut().zip(sums.iter()) {
             *out = ln(e, exponent, &self.log2, self.floor_ln);
@@ -472,111 +498,10 @@ impl<const N: usize> MfscFixed<N> {
     }
 }
 
-/// Adds a bin of power `p` in segment `seg` (weight `up` in Q15 towards band `seg`, the rest
-/// towards band `seg − 1`) to the band sums.
-#[inline(always)]
-fn add_bin(sums: &mut [u64], seg: u8, up: u16, p: u64) {
-    let seg = usize::from(seg);
-    if let Some(s) = sums.get_mut(seg) {
-        *s += mul_u64_u16(p, up);
-    }
-    if let Some(s) = seg.checked_sub(1).and_then(|b| sums.get_mut(b)) {
-        *s += mul_u64_u16(p, 32768 - up);
-    }
-}
-
-/// `x²` for `|x| < 2³¹`, exactly, in 64 bits.
-#[inline(always)]
-fn square(x: i32) -> u64 {
-    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
-    {
-        let m = u64::from(x.unsigned_abs());
-        m * m
-    }
-    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
-    {
-        square_halves(x)
-    }
-}
-
-/// [`square`] on Armv6-M: three 32-bit products of the 16-bit halves of `|x|`.
-#[inline(always)]
-#[cfg_attr(
-    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
-    allow(dead_code)
-)]
-fn square_halves(x: i32) -> u64 {
-    let m = x.unsigned_abs();
-    let (h, l) = (m >> 16, m & 0xFFFF);
-    (u64::from(h * h) << 32) + (u64::from(h * l) << 17) + u64::from(l * l)
-}
-
-/// `p·w` exactly (`p < 2⁴⁸`, `w ≤ 2¹⁵`: below 2⁶³).
-#[inline(always)]
-fn mul_u64_u16(p: u64, w: u16) -> u64 {
-    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
-    {
-        p * u64::from(w)
-    }
-    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
-    {
-        mul_u64_u16_pieces(p, w)
-    }
-}
-
-/// [`mul_u64_u16`] on Armv6-M: three 32-bit products of the 16-bit pieces of `p`.
-#[inline(always)]
-#[cfg_attr(
-    not(all(target_arch = "arm", not(target_has_atomic = "32"))),
-    allow(dead_code)
-)]
-fn mul_u64_u16_pieces(p: u64, w: u16) -> u64 {
-    let w = u32::from(w);
-    let (a, b, c) = (
-        (p >> 32) as u32,
-        ((p >> 16) & 0xFFFF) as u32,
-        (p & 0xFFFF) as u32,
-    );
-    (u64::from(a * w) << 32) + (u64::from(b * w) << 16) + u64::from(c * w)
-}
-
-/// Indices `0..n` (a power of two) in bit-reversed order, from a start, one step at a time:
-/// `at(i)` for `i` counting up from the start is the reversal of `i`.
-struct BitReversed {
-    i: usize,
-    r: usize,
-    n: usize,
-}
-
-impl BitReversed {
-    fn new(n: usize, from: usize) -> Self {
-        let bits = n.trailing_zeros();
-        let r = if bits == 0 {
-            0
-        } else {
-            from.reverse_bits() >> (usize::BITS - bits)
-        };
-        BitReversed { i: from, r, n }
-    }
-
-    /// The reversal of `i` (`i` equal to the last one asked for, or one more).
-    #[inline(always)]
-    fn at(&mut self, i: usize) -> usize {
-        if i != self.i {
-            // One more: add one at the top of the reversed counter, carrying downwards.
-            let mut bit = self.n >> 1;
-            while bit != 0 && self.r & bit != 0 {
-                self.r ^= bit;
-                bit >>= 1;
-            }
-            self.r |= bit;
-            self.i = i;
-        }
-        self.r
-    }
-}
-
-/// `ln(e · 2^−exponent)` in Q20 as `f32`, or `floor` at or below `ln(1e-10)`.
+/// `ln(e · 2^−exponent)` in Q20 as `f32`, or `floor` at or below `ln(1e-10)`: `log₂` from the
+/// leading bit and the table (Q22, linear interpolation on the 14 bits below the index), times
+/// `ln 2` (Q30) in one 32 × 32 → 64-bit product's high word; every step in 32-bit integers but
+/// that one (`|log₂| < 2⁹`, so the Q22 value fits).
 fn ln(e: u64, exponent: i32, table: &[u32; LOG_TABLE], floor: f32) -> f32 {
     if e == 0 {
         return floor;
@@ -590,95 +515,42 @@ fn ln(e: u64, exponent: i32, table: &[u32; LOG_TABLE], floor: f32) -> f32 {
     };
     let f = m & 0x7FFF_FFFF;
     let i = (f >> 24) as usize;
-    let frac = u64::from(f & 0x00FF_FFFF);
+    let frac = (f >> 10) & 0x3FFF;
     let (a, b) = (
-        u64::from(table.get(i).copied().unwrap_or(0)),
-        u64::from(table.get(i + 1).copied().unwrap_or(0)),
+        table.get(i).copied().unwrap_or(0),
+        table.get(i + 1).copied().unwrap_or(0),
     );
-    let interp = a + (((b - a) * frac) >> 24);
-    let log2 = (i64::from(lead - exponent) << LOG2_BITS) + interp as i64;
-    // Q24 · Q30 → Q54 → Q20.
-    let ln_q20 = (log2 * LN2_Q30) >> (LOG2_BITS + 30 - LN_BITS);
+    let interp = a + (((b - a) * frac) >> 14);
+    let log2 = ((lead - exponent) << LOG2_BITS) + interp as i32;
+    // Q22 · Q30 → Q52 → Q20.
+    let ln_q20 = ((i64::from(log2) * LN2_Q30) >> (LOG2_BITS + 30 - LN_BITS)) as i32;
     let v = ln_q20 as f32 * (1.0 / (1u32 << LN_BITS) as f32);
     if v > floor { v } else { floor }
 }
 
-/// The `N/2`-point complex FFT of `buf` (pairs, **already in bit-reversed order**), in place,
-/// each stage halving: returns the number of halvings (`log₂(N/2)`), so the output is the DFT
-/// divided by `2^that`. `twiddles`: `W_N^k` for `k < N/2`, interleaved.
-fn fft_halving<const N: usize>(buf: &mut [i32; N], twiddles: &[i16; N]) -> i32 {
-    let n = N / 2;
-    let mut stages = 0;
-    let mut m = 1;
-    while m < n {
-        // Butterflies of span m; position p's twiddle W_{2m}^p = W_N^{p·step}; p = 0 is 1.
-        let step = N / (2 * m);
-        for group in buf.chunks_exact_mut(4 * m) {
-            let (top, bottom) = group.split_at_mut(2 * m);
-            let mut pairs = top.chunks_exact_mut(2).zip(bottom.chunks_exact_mut(2));
-            if let Some((a, b)) = pairs.next() {
-                let (ar, ai, br, bi) = (a[0], a[1], b[0], b[1]);
-                a[0] = (ar + br) >> 1;
-                a[1] = (ai + bi) >> 1;
-                b[0] = (ar - br) >> 1;
-                b[1] = (ai - bi) >> 1;
-            }
-            let ws = twiddles.chunks_exact(2).step_by(step).skip(1);
-            for ((a, b), w) in pairs.zip(ws) {
-                let (ar, ai, br, bi) = (a[0], a[1], b[0], b[1]);
-                let (tr, ti) = cmul_q15(br, bi, i32::from(w[0]), i32::from(w[1]));
-                a[0] = (ar + tr) >> 1;
-                a[1] = (ai + ti) >> 1;
-                b[0] = (ar - tr) >> 1;
-                b[1] = (ai - ti) >> 1;
-            }
-        }
-        m *= 2;
-        stages += 1;
-    }
-    stages
-}
-
-/// The real split: from `Z`, the `N/2`-point complex FFT of the sample pairs, to `2X[k]` for
-/// `k = 0..N/2` (`2X[0]` real in `buf[0]`, `2X[N/2]` real in `buf[1]`), in place.
-fn split<const N: usize>(buf: &mut [i32; N], twiddles: &[i16; N]) {
+/// The real split: from `Z`, the `N/2`-point complex FFT of the sample pairs, to `X[k]` for
+/// `k = 0..N/2` (`X[0]` real in `buf[0]`, `X[N/2]` real in `buf[1]`), in place. With
+/// `E = Z[k] + conj Z[N/2−k]`, `O = Z[k] − conj Z[N/2−k]` and `t = cmulw(O, W^k)` (half of
+/// `W^k·O`): `X[k] = E/2 − i·t` and `X[N/2−k] = conj(E/2 + i·t)`, `E/2` as `E >> 1`; `X[N/4] =
+/// conj Z[N/4]`. Returns the [`ones_abs`] of every component of `X[1] … X[N/2 − 1]`, or-ed.
+fn split<const N: usize>(buf: &mut [i32; N], twiddles: &[i16; N]) -> u32 {
     let n = N / 2;
     let get = |buf: &[i32; N], i: usize| buf.get(i).copied().unwrap_or(0);
     let (z0r, z0i) = (get(buf, 0), get(buf, 1));
-    // 2X[0] = 2(Re Z0 + Im Z0), 2X[N/2] = 2(Re Z0 − Im Z0).
+    // X[0] = Re Z0 + Im Z0, X[N/2] = Re Z0 − Im Z0.
     if let Some(s) = buf.get_mut(0..2) {
-        s.copy_from_slice(&[2 * (z0r + z0i), 2 * (z0r - z0i)]);
+        s.copy_from_slice(&[z0r + z0i, z0r - z0i]);
     }
-    for k in 1..=n / 2 {
-        let j = n - k;
-        let (zkr, zki, zjr, zji) = (
-            get(buf, 2 * k),
-            get(buf, 2 * k + 1),
-            get(buf, 2 * j),
-            get(buf, 2 * j + 1),
-        );
-        // E = Z[k] + conj Z[j], O = Z[k] − conj Z[j]; 2X[k] = E − i·W^k·O.
-        let (er, ei) = (zkr + zjr, zki - zji);
-        let (or, oi) = (zkr - zjr, zki + zji);
-        let w = |k: usize, i: usize| i32::from(twiddles.get(2 * k + i).copied().unwrap_or(0));
-        let (wr, wi) = (w(k, 0), w(k, 1));
-        // W·O, then −i·(W·O) = (Im, −Re).
-        let (tr, ti) = cmul_q15(or, oi, wr, wi);
-        let (xkr, xki) = (er + ti, ei - tr);
-        // 2X[j] = conj(E) − i·W^j·conj(O)·… : by symmetry, 2X[N/2 − k] = conj(E') where
-        // E' = Z[j] + conj Z[k] = conj(E) … computed directly from its own pair.
-        let (er2, ei2) = (zjr + zkr, zji - zki);
-        let (or2, oi2) = (zjr - zkr, zji + zki);
-        let (vr, vi) = (w(j, 0), w(j, 1));
-        let (tr2, ti2) = cmul_q15(or2, oi2, vr, vi);
-        let (xjr, xji) = (er2 + ti2, ei2 - tr2);
-        if let Some(s) = buf.get_mut(2 * k..2 * k + 2) {
-            s.copy_from_slice(&[xkr, xki]);
-        }
-        if let Some(s) = buf.get_mut(2 * j..2 * j + 2) {
-            s.copy_from_slice(&[xjr, xji]);
-        }
+    let mut top = 0;
+    if n >= 2
+        && let Some([re, im]) = buf.get_mut(n..n + 2)
+    {
+        *im = -*im;
+        top = ones_abs(*re) | ones_abs(*im);
     }
+    let (low, high) = buf.split_at_mut(n);
+    top |= fast::split_fixed(low, high, twiddles);
+    top
 }
 
 #[cfg(test)]
@@ -686,98 +558,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn both_forms_of_the_q15_product_agree() {
-        let mut seed = 0x1234_5678u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        };
-        let wide = |xr: i32, xi: i32, wr: i32, wi: i32| {
-            let (xr, xi, wr, wi) = (i64::from(xr), i64::from(xi), i64::from(wr), i64::from(wi));
-            (
-                ((xr * wr - xi * wi) >> 15) as i32,
-                ((xr * wi + xi * wr) >> 15) as i32,
-            )
-        };
-        let edges = [
-            0,
-            1,
-            -1,
-            0x7FFF,
-            -0x8000,
-            (1 << 29) - 1,
-            -(1 << 29) + 1,
-            12_345_678,
-        ];
-        let ws = [
-            (-32768, 0),
-            (0, -32768),
-            (32767, -1),
-            (23_170, -23_170),
-            (1, 1),
-        ];
-        for &x in &edges {
-            for &y in &edges {
-                for (wr, wi) in ws {
-                    assert_eq!(cmul_q15_halves(x, y, wr, wi), wide(x, y, wr, wi));
-                }
-            }
-        }
-        for _ in 0..200_000 {
-            let (x, y) = ((next() as i32) >> 3, (next() as i32) >> 3); // |x| < 2^29
-            let wr = ((next() % 65_536) as i32) - 32_768;
-            let wi = ((next() % 65_536) as i32) - 32_768;
-            assert_eq!(
-                cmul_q15_halves(x, y, wr, wi),
-                wide(x, y, wr, wi),
-                "{x} {y} {wr} {wi}"
-            );
-            assert_eq!(cmul_q15(x, y, wr, wi), wide(x, y, wr, wi));
-        }
-    }
-
-    #[test]
-    fn the_armv6m_forms_of_the_wide_products_are_exact() {
-        // The forms `square` and `mul_u64_u16` take on Armv6-M, against u64/u128 arithmetic.
-        let (square_halves, mul_pieces) = (square_halves, mul_u64_u16_pieces);
-        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
-        for x in [0, 1, -1, i32::MAX, -i32::MAX, 0xFFFF, 0x1_0000, -0x1_0000] {
-            assert_eq!(square_halves(x), square(x), "{x}");
-        }
-        for _ in 0..200_000 {
-            let x = next() as i32 >> 1;
-            assert_eq!(
-                square_halves(x),
-                (i64::from(x) * i64::from(x)) as u64,
-                "{x}"
-            );
-            let p = next() >> 16; // < 2^48
-            let w = (next() % 32_769) as u16;
-            assert_eq!(
-                u128::from(mul_pieces(p, w)),
-                u128::from(p) * u128::from(w),
-                "{p} {w}"
-            );
-            assert_eq!(mul_pieces(p, w), mul_u64_u16(p, w));
-        }
-    }
-
-    #[test]
-    fn bit_reversal_counts_in_reversed_order_from_any_start() {
-        for from in [0usize, 1, 5, 100, 255] {
-            let mut r = BitReversed::new(256, from);
-            for i in from..256 {
-                assert_eq!(r.at(i), i.reverse_bits() >> (usize::BITS - 8), "{i}");
-                assert_eq!(r.at(i), i.reverse_bits() >> (usize::BITS - 8), "{i} again");
-            }
+    fn bit_reversal_reverses() {
+        assert_eq!(reversed(0, 0), 0);
+        for i in 0..256usize {
+            assert_eq!(reversed(i, 8), (i as u8).reverse_bits() as usize, "{i}");
+            assert_eq!(reversed(reversed(i, 8), 8), i);
         }
     }
 
@@ -788,15 +573,20 @@ mod tests {
             &MfscConfig::grid(16_000),
             MfscConfig::grid(16_000).geometry().unwrap(),
         );
+        // Rounded to Q15 and clamped to ±32 767 (one step off where |cos| or |sin| is 1).
         for k in 1..256 {
-            let (c, s) = (f.twiddles[2 * k], f.twiddles[2 * k + 1]);
+            let (c, s) = (f.twiddles.0[2 * k], f.twiddles.0[2 * k + 1]);
+            assert!(
+                c.unsigned_abs() <= 32_767 && s.unsigned_abs() <= 32_767,
+                "{k}"
+            );
             let phase = 2.0 * core::f64::consts::PI * k as f64 / 512.0;
             assert!(
-                (f64::from(c) / 32768.0 - libm::cos(phase)).abs() < 2e-5,
+                (f64::from(c) / 32768.0 - libm::cos(phase)).abs() <= 1.0 / 32768.0,
                 "cos {k}"
             );
             assert!(
-                (f64::from(s) / 32768.0 + libm::sin(phase)).abs() < 2e-5,
+                (f64::from(s) / 32768.0 + libm::sin(phase)).abs() <= 1.0 / 32768.0,
                 "sin {k}"
             );
         }
