@@ -22,16 +22,17 @@ pub struct TrainArgs {
     /// Layer sizes: paper or tiny.
     #[arg(long, default_value = "tiny")]
     pub preset: String,
-    /// Most epochs.
+    /// Most epochs (ours: the paper does not say how long it trained).
     #[arg(long, default_value_t = 50)]
     pub epochs: usize,
-    /// Early stopping: epochs without a better validation loss.
+    /// Early stopping: epochs without a better validation loss (ours: the paper states no
+    /// stopping rule).
     #[arg(long, default_value_t = 5)]
     pub patience: usize,
-    /// Mini-batch size.
+    /// Mini-batch size (the paper's: 128).
     #[arg(long, default_value_t = 128)]
     pub batch: usize,
-    /// Adam learning rate.
+    /// Adam learning rate (Adam's default; the paper names Adam but not a rate).
     #[arg(long, default_value_t = 1e-3)]
     pub lr: f64,
     /// Seed.

@@ -224,6 +224,11 @@ pub fn run(out: &Path, opts: &StudyOptions) -> Result<String, Box<dyn std::error
                 "the paper's protocol: 10 % of every speaker's utterances for test, 10 % for validation",
         }
     );
+    let _ = writeln!(
+        md,
+        "Where the training settings come from:\n\n{}",
+        crate::train::training::settings_table()
+    );
     md.push_str(&log);
     std::fs::create_dir_all(out)?;
     std::fs::write(out.join("study.md"), &md)?;

@@ -97,9 +97,81 @@ pub struct TrainOptions {
     pub quant_noise: f64,
 }
 
+/// A training default, its value and where the value comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Setting {
+    /// What it sets.
+    pub name: &'static str,
+    /// Its value.
+    pub value: &'static str,
+    /// Where the value comes from: the paper (with its words), a standard default, or ours.
+    pub source: &'static str,
+}
+
+/// The defaults [`TrainOptions::new`] and the presets use, each with its source. The paper
+/// (Asadiabadi, Sadiq, Erzin, §III) names the optimiser, the mini-batch size, dropout and the
+/// activation; it does not state the learning rate, the number of epochs, the stopping rule or
+/// what an epoch is. A test checks these labels against the values the code uses.
+pub const SETTINGS: [Setting; 9] = [
+    Setting {
+        name: "optimiser",
+        value: "Adam",
+        source: "the paper (\"Adam optimizer [21] for learning rate adaptation\")",
+    },
+    Setting {
+        name: "mini-batch",
+        value: "128",
+        source: "the paper (\"Mini batch size was selected as 128\")",
+    },
+    Setting {
+        name: "learning rate",
+        value: "1e-3",
+        source: "Adam's default (Kingma and Ba); the paper does not state one",
+    },
+    Setting {
+        name: "dropout",
+        value: "0.5 (paper preset), 0.2 (tiny preset)",
+        source: "the paper (\"dropout [20] with 50% probability\"); the tiny preset's is ours",
+    },
+    Setting {
+        name: "activation",
+        value: "tanh",
+        source: "the paper (\"hyperbolic tangent activation function\")",
+    },
+    Setting {
+        name: "epochs",
+        value: "at most 50",
+        source: "ours; the paper does not state how long it trained",
+    },
+    Setting {
+        name: "early stopping",
+        value: "patience 5 on the validation MSE, best epoch kept",
+        source: "ours; the paper does not state a stopping rule",
+    },
+    Setting {
+        name: "epoch",
+        value: "every training window once (or --samples-per-epoch drawn at random)",
+        source: "ours",
+    },
+    Setting {
+        name: "seed",
+        value: "1",
+        source: "ours",
+    },
+];
+
+/// [`SETTINGS`] as a Markdown table.
+pub fn settings_table() -> String {
+    let mut t = String::from("| setting | value | from |\n|---|---|---|\n");
+    for s in SETTINGS {
+        t.push_str(&format!("| {} | {} | {} |\n", s.name, s.value, s.source));
+    }
+    t
+}
+
 impl TrainOptions {
-    /// The paper's settings for `arch` and `sizes`: Adam at 1e-3, batches of 128, up to 50
-    /// epochs, patience 5.
+    /// The defaults for `arch` and `sizes` ([`SETTINGS`] says where each comes from): Adam at
+    /// 1e-3, batches of 128, up to 50 epochs, patience 5, seed 1.
     pub fn new(arch: Arch, sizes: Sizes) -> TrainOptions {
         TrainOptions {
             arch,
@@ -518,4 +590,45 @@ pub fn train(
         log: state.log,
         stopped_early,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The labels say the values the code uses.
+    #[test]
+    fn the_settings_table_states_the_defaults_the_code_uses() {
+        let value = |name: &str| {
+            SETTINGS
+                .iter()
+                .find(|s| s.name == name)
+                .map(|s| s.value)
+                .unwrap_or_else(|| panic!("no setting {name}"))
+        };
+        let sizes = Sizes::preset("tiny").unwrap();
+        let o = TrainOptions::new(Arch::Multimodal, sizes);
+        assert_eq!(value("mini-batch"), o.batch.to_string());
+        assert_eq!(value("learning rate"), format!("{:e}", o.learning_rate));
+        assert_eq!(value("epochs"), format!("at most {}", o.epochs));
+        assert!(value("early stopping").starts_with(&format!("patience {} ", o.patience)));
+        assert_eq!(value("seed"), o.seed.to_string());
+        let (paper, tiny) = (
+            Sizes::preset("paper").unwrap().dropout,
+            Sizes::preset("tiny").unwrap().dropout,
+        );
+        assert_eq!(
+            value("dropout"),
+            format!("{paper} (paper preset), {tiny} (tiny preset)")
+        );
+        for s in SETTINGS {
+            assert!(!s.source.is_empty(), "{}", s.name);
+        }
+        // docs/training.md shows the same table.
+        let doc = include_str!("../../../docs/training.md");
+        assert!(
+            doc.contains(&settings_table()),
+            "docs/training.md's settings table is stale"
+        );
+    }
 }
