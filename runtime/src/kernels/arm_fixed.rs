@@ -1,10 +1,12 @@
-//! The integer front-end's FFT passes on Armv7E-M ([`super::fast::fft_fixed`]'s radix-2²
-//! passes, for the 512-point transform of the 16 kHz setting): the column loops as `asm!`
-//! blocks, each butterfly the instructions of [`super::reference`]'s arithmetic —
-//! `SMULWB`/`SMULWT` are [`mulw`](super::reference::mulw) (`⌊x·c / 2¹⁶⌋`, the twiddle's
-//! halfword `c` signed), `SMLAWB` adds one more such product, and the halving butterfly's
-//! `(a >> 1) ± t` is one `ADD`/`RSB` with the shifted operand. The same integers in the same
-//! order: the results are the reference's bits (the firmware example checks the front-end's
+//! The integer front-end's loops on Armv7E-M, as `asm!` blocks: the FFT's radix-2² passes
+//! ([`super::fast::fft_fixed`], for the 512-point transform of the 16 kHz setting), the window
+//! ([`window_fixed`]), the real split ([`split_fixed`]) and the filterbank's segment sums
+//! ([`band_run_fixed`]). Each is the instructions of [`super::reference`]'s arithmetic —
+//! `SMULWB`/`SMULWT` are [`mulw`](super::reference::mulw) (`⌊x·c / 2¹⁶⌋`, the halfword `c`
+//! signed), `SMLAWB` adds one more such product, the halving butterfly's `(a >> 1) ± t` is one
+//! `ADD`/`RSB` with the shifted operand, `SMULL`/`SMLAL`/`UMLAL`/`MLA` the filterbank's exact
+//! sums. The same integers in the same order: the results are the reference's bits (the
+//! firmware example checks these loops against the reference at start-up, and the front-end's
 //! output against the host's, bit for bit, on the Cortex-M4F and M33).
 //!
 //! A pass of span `m` holds groups of `4m` complex values; its column `p` of a group is `x0 …
@@ -14,8 +16,8 @@
 //! Per general column: 4 `LDRD`, 3 twiddle loads, 4 × 5 multiplies, 16 additions, 4 `STRD` and
 //! the loop, 52 instructions for 4 butterflies; column 0 takes 38.
 //!
-//! Built only for `target_arch = "arm"` with the `dsp` feature; elsewhere
-//! [`fft_fixed_pass`] declines and the portable loop runs.
+//! Built only for `target_arch = "arm"` with the `dsp` feature; elsewhere each function
+//! declines and the portable loop runs.
 
 /// Runs the radix-2² pass of span `m` over `buf` (`N = buf.len()` i32s, `N/2` complex values)
 /// when there is a column loop for it (`N = 512`; `m` = 1, 4, 16 or 64) and `twiddles` (`W_N^k`
