@@ -72,9 +72,12 @@ export class Speechface {
     this.x = exports;
   }
 
-  /** The model's sample rate, video frame rate, lookahead (ms) and whether it reads phones. */
+  /** The model's sample rate, video frame rate, lookahead (ms) and whether it reads phones.
+   * `frameRate` is the frames' rate on the audio's clock, which frame times use: `fps` where
+   * the hop divides the sample rate (25 at 16 kHz), else close to it (60.150… for 60 fps). */
   get sampleRate() { return this.x.sf_sample_rate(); }
   get fps() { return this.x.sf_fps(); }
+  get frameRate() { return this.x.sf_frame_rate(); }
   get lookaheadMs() { return this.x.sf_lookahead_ms(); }
   get readsPhones() { return this.x.sf_reads_phones() === 1; }
 
@@ -140,7 +143,7 @@ export class Speechface {
       weights.forEach((w, k) => { if (w > weights[best]) best = k; });
       frames.push({
         index,
-        time: (index + 0.5) / this.fps,
+        time: (index + 0.5) / this.frameRate,
         phone: f[1],
         landmarks: Float32Array.from(f.subarray(2, shapes)),
         blendshapes: Float32Array.from(f.subarray(shapes, visemes)),

@@ -59,7 +59,8 @@ PathLike = Union[str, "os.PathLike[str]"]
 class Frames:
     """Animated video frames, as arrays (one row per frame).
 
-    Attributes: ``index`` (int64), ``time`` (float64, s, the frame's centre), ``phone`` (the
+    Attributes: ``index`` (int64), ``time`` (float64, s, the frame's centre on the audio's clock,
+    ``(index + 0.5) / fps`` with ``fps`` the model's ``frame_rate``), ``phone`` (the
     phone at the centre, ``"sil"`` for audio-only models), ``landmarks`` ((n, 36, 2) float32),
     ``blendshapes`` ((n, 16) float32), ``visemes`` ((n, 15) float32, rows summing to 1) and
     ``viseme`` (the strongest of each row).
@@ -101,7 +102,10 @@ class Frames:
 class Model:
     """A speechface model file (``.sfm``), checked on loading.
 
-    ``Model(path)`` or ``Model(data=bytes)``. Attributes: ``name``, ``sample_rate``, ``fps``,
+    ``Model(path)`` or ``Model(data=bytes)``. Attributes: ``name``, ``sample_rate``, ``fps`` (the
+    nominal video frame rate), ``frame_rate`` (the frames' rate on the audio's clock,
+    ``sample_rate / (ratio · hop)``: ``fps`` where the hop divides the sample rate, as at 16 kHz
+    and 25 fps, else close to it, 60.150… for 60 fps at 16 kHz; frame times use it),
     ``lookahead_ms``, ``reads_phones``, ``precision`` (``"int8"`` or ``"f32"``),
     ``parameters``.
     """
@@ -117,8 +121,8 @@ class Model:
             where = "model bytes"
         self.path = where
         self._native = _native.Model(bytes(data), where)
-        for name in ("name", "sample_rate", "fps", "lookahead_ms", "reads_phones", "precision",
-                     "parameters"):
+        for name in ("name", "sample_rate", "fps", "frame_rate", "lookahead_ms", "reads_phones",
+                     "precision", "parameters"):
             setattr(self, name, getattr(self._native, name))
 
     def animator(self) -> "Animator":
@@ -148,7 +152,7 @@ class Animator:
             raw = self._native.push_f32(a.astype("<f4").tobytes())
         else:
             raise TypeError(f"samples must be int16 or float, not {a.dtype}")
-        return Frames(raw, self.model.fps)
+        return Frames(raw, self.model.frame_rate)
 
     def push_phone(self, phone: str, start: float) -> None:
         """Queues a phone (one of ``PHONES``) starting at ``start`` seconds, in time order,
@@ -161,7 +165,7 @@ class Animator:
 
     def finish(self) -> Frames:
         """Ends the signal: the frames still in the lookahead. Then ready for a new signal."""
-        return Frames(self._native.finish(), self.model.fps)
+        return Frames(self._native.finish(), self.model.frame_rate)
 
 
 def _model(model: Union[Model, PathLike]) -> Model:
@@ -175,7 +179,7 @@ def animate(model: Union[Model, PathLike], wav: PathLike,
     the same frames as its ``landmarks.json``."""
     m = _model(model)
     raw = _native.animate(m._native, os.fspath(wav), None if phones is None else os.fspath(phones))
-    return Frames(raw, m.fps)
+    return Frames(raw, m.frame_rate)
 
 
 def convert(input: PathLike, pipeline: PathLike, out: Optional[PathLike] = None, *,

@@ -55,6 +55,9 @@ struct Model {
     sample_rate: u32,
     #[pyo3(get)]
     fps: f64,
+    /// Frames per second on the audio's clock, `R / (r·H)` (frame times use it).
+    #[pyo3(get)]
+    frame_rate: f64,
     #[pyo3(get)]
     lookahead_ms: f32,
     #[pyo3(get)]
@@ -80,6 +83,7 @@ impl Model {
                 name: m.name().to_owned(),
                 sample_rate: cfg.sample_rate,
                 fps: f64::from(cfg.fps),
+                frame_rate: m.clock().rate(),
                 lookahead_ms: req.lookahead_ms,
                 reads_phones: m.arch().uses_phones(),
                 precision: format!("{:?}", m.precision()).to_lowercase(),
@@ -206,7 +210,7 @@ impl Animator {
     fn new(model: &Model) -> PyResult<Animator> {
         let (tx, cmd_rx) = channel();
         let (reply_tx, rx) = channel();
-        let (bytes, fps) = (model.bytes.clone(), model.fps);
+        let (bytes, fps) = (model.bytes.clone(), model.frame_rate);
         let thread = std::thread::Builder::new()
             .name("speechface-animator".into())
             .spawn(move || serve(bytes, fps, cmd_rx, reply_tx))

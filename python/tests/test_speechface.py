@@ -69,13 +69,14 @@ def test_animate_and_streaming_give_the_clis_frames(tmp_path, name):
     want = cli_frames(tmp_path, name)
     model = speechface.Model(MODELS / name)
     assert model.sample_rate == 16000 and model.fps == 25 and not model.reads_phones
+    assert model.frame_rate == 25  # 640 samples a frame: the audio's clock is the nominal one
     assert_same_as_cli(speechface.animate(model, CLIP), want)
     # Streaming in uneven chunks, as int16 and as floats (sample / 32768): the same bits.
     samples, rate = read_wav(CLIP)
     assert rate == model.sample_rate
     for as_float in (False, True):
         anim = model.animator()
-        frames = speechface.Frames(b"", model.fps)
+        frames = speechface.Frames(b"", model.frame_rate)
         x = samples.astype(np.float32) / 32768 if as_float else samples
         for start in range(0, len(x), 1234):
             frames += anim.push(x[start:start + 1234])

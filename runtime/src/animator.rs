@@ -8,7 +8,10 @@
 //!
 //! # Timing
 //! Video frame `v` covers audio samples `[v·r·H, (v+1)·r·H)` (`H` the hop) and its phone is the
-//! one sounding at its centre, `(v + ½) / fps` seconds. Frame `v` comes out once the audio has
+//! one sounding at its centre, `(v + ½)·r·H / R` seconds: the frames' clock is the audio's
+//! ([`VideoClock`]), not the nominal `(v + ½) / fps`, from which it differs where the hop is
+//! rounded (0.25 % at 16 kHz and 60 fps, 9 s an hour; the two are the same where `fps · r`
+//! divides the sample rate, as at 16 kHz and 25 fps). Frame `v` comes out once the audio has
 //! reached as far past it as its windows look ([`Windows`](crate::model::Windows): centred ones
 //! half their length, a live model's a few audio frames), plus the analysis window's overhang:
 //! [`Requirements::lookahead_samples`] in all. At the start and, after [`Animator::finish`], at
@@ -30,7 +33,7 @@
 use crate::Error;
 use crate::colour::ColourNorm;
 use crate::landmarks::LANDMARK_COUNT;
-use crate::mfsc::{Frame as MfscFrame, FrontEnd, Mfsc, MfscFixed};
+use crate::mfsc::{Frame as MfscFrame, FrontEnd, Mfsc, MfscFixed, VideoClock};
 use crate::model::{Model, Precision};
 use crate::network;
 use crate::phones::Phone;
@@ -100,7 +103,8 @@ impl Viewport {
 pub struct AnimFrame<'a> {
     /// Video frame index from the start of the signal.
     pub index: u64,
-    /// Time of the frame's centre, seconds.
+    /// Time of the frame's centre, seconds: `(index + ½)·r·H / R`, on the audio's clock
+    /// ([`VideoClock::centre`]).
     pub time: f64,
     /// The phone at the frame's centre (`sil` for models without phones).
     pub phone: Phone,
@@ -216,7 +220,7 @@ impl<'m, 'w> Core<'m, 'w> {
         Ok(Core {
             model,
             viewport: Viewport::IDENTITY,
-            fps: f64::from(model.mfsc_config().fps),
+            clock: model.clock(),
             bands: d.bands,
             ratio: d.ratio as u64,
             hop: g.hop as u64,
@@ -248,8 +252,8 @@ impl<'m, 'w> Core<'m, 'w> {
 struct Core<'m, 'w> {
     model: &'m Model<'m>,
     viewport: Viewport,
-    /// Video frames per second (as `f64`, the host's frame-centre arithmetic).
-    fps: f64,
+    /// The video frames' clock (the audio's).
+    clock: VideoClock,
     bands: usize,
     ratio: u64,
     hop: u64,
@@ -627,17 +631,9 @@ impl Core<'_, '_> {
         if start < self.last_start {
             return Err(Error::PhoneOutOfOrder);
         }
-        let fps = self.fps;
-        // The first frame whose centre (v + ½)/fps is at or after `start`, computed with the
-        // host's expression so that the two agree on ties.
-        let centre = |v: u64| (v as f64 + 0.5) / fps;
-        let mut v = libm::ceil(start * fps - 0.5).max(0.0) as u64;
-        while v > 0 && centre(v - 1) >= start {
-            v -= 1;
-        }
-        while centre(v) < start {
-            v += 1;
-        }
+        // The first frame whose centre is at or after `start`, with the clock the host reads
+        // phones with, so that the two agree on ties.
+        let v = self.clock.first_centre_from(start);
         if v < self.assigned {
             return Err(Error::PhoneTooLate {
                 frame: v,
@@ -853,7 +849,7 @@ impl Core<'_, '_> {
         let phone = Phone::from_index(usize::from(self.phone_of(v))).unwrap_or(Phone::SIL);
         on_frame(&AnimFrame {
             index: v,
-            time: (v as f64 + 0.5) / self.fps,
+            time: self.clock.centre(v),
             phone,
             pca: self.pca,
             landmarks: &self.landmarks,
@@ -922,9 +918,9 @@ mod tests {
         .unwrap();
         let n = (audio.len() as u64).div_ceil(g.hop as u64) as usize;
         let t = n.div_ceil(d.ratio);
-        let fps = f64::from(m.mfsc_config().fps);
+        let clock = m.clock();
         let phone_of = |v: usize| {
-            let c = (v as f64 + 0.5) / fps;
+            let c = clock.centre(v as u64);
             ev.iter()
                 .rfind(|e| e.1 <= c)
                 .map_or(Phone::SIL.index() as u8, |e| e.0.index() as u8)
@@ -1418,6 +1414,85 @@ mod tests {
             let mut b = q.blob();
             b.network.audio_inv_scale = inv;
             assert!(out_of_range(&b), "input scale {inv}");
+        }
+    }
+
+    #[test]
+    fn minutes_at_a_rounded_hop_keep_the_audio_s_time() {
+        // 16 kHz and 60 fps, r = 2: a hop of 133 samples, video frames of 266 (16.625 ms, not
+        // 16.667): the nominal (v + ½) / 60 would run 0.25 % ahead, 0.45 s after 3 minutes.
+        let rate = 16_000u32;
+        let seconds = 180;
+        let n = rate as usize * seconds;
+        let audio: Vec<i16> = (0..n)
+            .map(|t| {
+                let env = libm::sinf(t as f32 * 0.0007).abs();
+                (env * 9000.0 * libm::sinf(t as f32 * 0.05)) as i16
+            })
+            .collect();
+        // A phone every 0.37 s (no multiple of the frame), cycling through the inventory.
+        let events: Vec<(Phone, f64)> = (0..(seconds as f64 / 0.37) as usize)
+            .map(|i| {
+                let p = Phone::from_index(i % crate::phones::PHONE_COUNT).unwrap();
+                (p, 0.013 + 0.37 * i as f64)
+            })
+            .collect();
+        for arch in [Arch::Multimodal, Arch::Text] {
+            let t = TestModel::with_windows(arch, true, 7, Windows::centred(10, 5, 3, 2));
+            let mut blob = t.blob();
+            blob.mfsc = crate::model::MfscParams::from(crate::mfsc::MfscConfig::savee(rate));
+            let bytes = crate::model::testing::encode_vec(&blob);
+            let m = Model::from_bytes(&bytes).unwrap();
+            let clock = m.clock();
+            assert_eq!(clock.frame_samples, 266);
+            let req = Animator::<512>::requirements(&m);
+            let mut ws = vec![0u32; req.workspace_words];
+            let mut a = Animator::<512>::new(&m, &mut ws).unwrap();
+            let mut got: Vec<(u64, f64, Phone)> = Vec::new();
+            let mut feed = PhoneFeed::new(&events, rate);
+            let mut pushed = 0u64;
+            for c in audio.chunks(160) {
+                pushed += c.len() as u64;
+                feed.until(&mut a, pushed).unwrap();
+                a.push_i16(c, |f| got.push((f.index, f.time, f.phone)));
+            }
+            feed.rest(&mut a).unwrap();
+            a.finish(|f| got.push((f.index, f.time, f.phone)));
+            // ⌈⌈n / 133⌉ / 2⌉ frames: 10 828 for 3 minutes, not the nominal 10 800.
+            assert_eq!(got.len(), (n as u64).div_ceil(133).div_ceil(2) as usize);
+            assert_eq!(got.len(), 10_828);
+            for (k, &(index, time, phone)) in got.iter().enumerate() {
+                assert_eq!(index, k as u64);
+                // The time of the audio it came from, samples [266 k, 266 (k + 1)).
+                let audio_centre = (266.0 * k as f64 + 133.0) / f64::from(rate);
+                assert!((time - audio_centre).abs() < 1e-9, "{arch:?} frame {k}");
+                assert_eq!(time.to_bits(), clock.centre(k as u64).to_bits());
+                // Its phone is the one sounding at its centre.
+                let want = events
+                    .iter()
+                    .rfind(|e| e.1 <= time)
+                    .map_or(Phone::SIL, |e| e.0);
+                assert_eq!(phone, want, "{arch:?} frame {k} at {time} s");
+            }
+            // Each event lands in the frame that contains it or the next, less than a frame
+            // before that frame's centre.
+            for &(p, start) in &events {
+                let v = clock.first_centre_from(start) as usize;
+                let at = clock.frame_at(start) as usize;
+                assert!(v == at || v == at + 1);
+                if let Some(&(_, time, phone)) = got.get(v) {
+                    assert!(start <= time && time - start < clock.period());
+                    assert_eq!(phone, p, "{arch:?} event at {start} s");
+                }
+            }
+            // The last frame is at the end of the audio; the nominal clock, 27 frames ahead.
+            let (last, time, _) = *got.last().unwrap();
+            assert!((time - seconds as f64).abs() < clock.period());
+            let nominal = (last as f64 + 0.5) / 60.0;
+            assert!(
+                ((nominal - time) * 60.0 - 27.0).abs() < 0.1,
+                "{nominal} vs {time}"
+            );
         }
     }
 

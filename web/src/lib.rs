@@ -24,7 +24,7 @@
 //! | `sf_finish() -> frames` | ends the signal: the frames still in the lookahead (and resets the animator) |
 //! | `sf_output() -> ptr`, `sf_output_frames()`, `sf_clear_output()` | the frames so far |
 //! | `sf_set_viewport(scale, x, y)` | places the landmarks (default: the model's 150 px frame) |
-//! | `sf_sample_rate()`, `sf_fps()`, `sf_lookahead_ms()`, `sf_reads_phones()` | the loaded model |
+//! | `sf_sample_rate()`, `sf_fps()`, `sf_frame_rate()`, `sf_lookahead_ms()`, `sf_reads_phones()` | the loaded model (`sf_fps` its nominal video frame rate, `sf_frame_rate` the frames' rate on the audio's clock: frame `i`'s centre is `(i + ½) / sf_frame_rate()` s) |
 //! | `sf_error() -> ptr`, `sf_error_len()` | the last error's message (UTF-8) |
 //!
 //! A status is 0 for success and negative for an error; counts are never negative. Every call
@@ -58,6 +58,8 @@ struct Loaded {
     visemes: LipVisemes,
     sample_rate: u32,
     fps: f64,
+    /// Frames per second on the audio's clock ([`speechface::mfsc::VideoClock::rate`]).
+    frame_rate: f64,
     lookahead_ms: f32,
     reads_phones: bool,
 }
@@ -123,9 +125,10 @@ pub extern "C" fn sf_load() -> i32 {
             let cfg = model.mfsc_config();
             s.loaded = Some(Loaded {
                 animator,
-                visemes: LipVisemes::new(s.config, f64::from(cfg.fps)),
+                visemes: LipVisemes::new(s.config, model.clock().rate()),
                 sample_rate: cfg.sample_rate,
                 fps: f64::from(cfg.fps),
+                frame_rate: model.clock().rate(),
                 lookahead_ms: req.lookahead_ms,
                 reads_phones: model.arch().uses_phones(),
             });
@@ -261,10 +264,18 @@ pub extern "C" fn sf_sample_rate() -> u32 {
     state().loaded.as_ref().map_or(0, |l| l.sample_rate)
 }
 
-/// The loaded model's video frame rate (0 without one).
+/// The loaded model's nominal video frame rate (0 without one).
 #[unsafe(no_mangle)]
 pub extern "C" fn sf_fps() -> f64 {
     state().loaded.as_ref().map_or(0.0, |l| l.fps)
+}
+
+/// The loaded model's frames per second on the audio's clock, `R / (r·H)` (0 without one):
+/// `sf_fps()` where `r·H` divides the sample rate (25 at 16 kHz and 25 fps), else close to it
+/// (60.150… at 16 kHz for 60 fps). Frame `i`'s centre is `(i + ½) / sf_frame_rate()` seconds.
+#[unsafe(no_mangle)]
+pub extern "C" fn sf_frame_rate() -> f64 {
+    state().loaded.as_ref().map_or(0.0, |l| l.frame_rate)
 }
 
 /// The loaded model's lookahead in ms: how long after its audio a frame comes out.
@@ -323,6 +334,8 @@ mod tests {
         put(model_bytes);
         assert_eq!(sf_load(), 0);
         assert_eq!(sf_sample_rate(), 16_000);
+        // 640 samples a frame: the audio's clock is the nominal 25 fps exactly.
+        assert_eq!((sf_fps(), sf_frame_rate()), (25.0, 25.0));
         assert_eq!(sf_lookahead_ms(), 57.5);
         assert_eq!(sf_reads_phones(), 0);
         // A tone in uneven pushes, then the end.

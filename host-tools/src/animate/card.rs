@@ -153,9 +153,20 @@ pub fn write(s: &Sources<'_>) -> Result<String, speechface::Error> {
         "| lookahead | {} video frames, {:.1} ms |",
         req.lookahead_frames, req.lookahead_ms
     );
+    // Where the hop is rounded, the frames' true rate (their clock is the audio's).
+    let clock = m.clock();
+    let true_rate = if clock.drift(f64::from(cfg.fps)) == 0.0 {
+        String::new()
+    } else {
+        format!(
+            " ({} samples a video frame: {} frames a second)",
+            clock.frame_samples,
+            crate::animate::render::rate_text(clock.rate())
+        )
+    };
     let _ = writeln!(
         t,
-        "| input | mono {} Hz; MFSC: {} bands, {} ms Hamming window, {}-point FFT, {} audio frames per video frame at {} fps |",
+        "| input | mono {} Hz; MFSC: {} bands, {} ms Hamming window, {}-point FFT, {} audio frames per video frame at {} fps{true_rate} |",
         cfg.sample_rate,
         d.bands,
         b.mfsc.window_ms,

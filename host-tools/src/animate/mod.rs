@@ -38,6 +38,7 @@ use std::time::Instant;
 use serde::Serialize;
 use speechface::animator::Viewport;
 use speechface::landmarks::{INNER_LIP_BOTTOM, INNER_LIP_TOP, LANDMARK_COUNT};
+use speechface::mfsc::VideoClock;
 use speechface::model::{Model, Precision};
 use speechface::phones::Phone;
 
@@ -104,7 +105,8 @@ impl Default for Options {
 pub struct Outputs {
     /// The frames.
     pub frames: Vec<AnimatedFrame>,
-    /// Video frame rate.
+    /// Video frames per second on the audio's clock, `R / (r·H)`: the model's nominal rate
+    /// where `r·H` divides the sample rate `R`, else close to it (60.150… for 60 fps at 16 kHz).
     pub fps: f64,
     /// Audio length, s.
     pub audio_seconds: f64,
@@ -209,8 +211,10 @@ pub struct Computed {
     pub precision: &'static str,
     /// Lookahead of the animator, ms.
     pub lookahead_ms: f32,
-    /// Video frame rate.
+    /// Video frames per second on the audio's clock (as [`Outputs::fps`]).
     pub fps: f64,
+    /// The video frames' clock.
+    pub clock: VideoClock,
     /// Audio sample rate, Hz.
     pub sample_rate: u32,
     /// Audio length, s.
@@ -240,6 +244,7 @@ struct Head {
     precision: &'static str,
     sample_rate: u32,
     fps: f64,
+    clock: VideoClock,
     lookahead_ms: f32,
 }
 
@@ -313,8 +318,9 @@ fn compute_with(
             }));
         }
     }
-    let cfg = model.mfsc_config();
-    let fps = f64::from(cfg.fps);
+    // Frame times, rates and durations on the audio's clock, never the nominal fps.
+    let clock = model.clock();
+    let fps = clock.rate();
     let req = runtime::requirements(&model).map_err(|source| Error::Runtime {
         path: model_path.to_owned(),
         source,
@@ -336,6 +342,7 @@ fn compute_with(
         precision,
         sample_rate,
         fps,
+        clock,
         lookahead_ms: req.lookahead_ms,
     };
     // Reserved once, so a long recording's vectors never hold twice what they need.
@@ -421,6 +428,7 @@ fn compute_with(
         precision,
         lookahead_ms: req.lookahead_ms,
         fps,
+        clock,
         sample_rate,
         audio_seconds,
         runtime_seconds,
@@ -477,7 +485,11 @@ pub fn run(
                 let gif = render::GifStream::create(&gif_path, &canvas, head.fps)?;
                 let mp4 = match &ffmpeg {
                     Some(ff) => Some(render::Mp4Stream::spawn(
-                        ff, &mp4_path, input, &canvas, head.fps,
+                        ff,
+                        &mp4_path,
+                        input,
+                        &canvas,
+                        &head.clock,
                     )?),
                     None => None,
                 };
@@ -540,6 +552,7 @@ pub fn run(
         precision,
         lookahead_ms,
         fps,
+        clock,
         sample_rate: _,
         audio_seconds,
         runtime_seconds,
@@ -572,7 +585,7 @@ pub fn run(
     let shown_segments: &[PhoneSegment] = match &segments {
         Some(s) => s,
         None => {
-            derived = segments_of(&times, &shown, fps);
+            derived = segments_of(&times, &shown, clock.period());
             &derived
         }
     };
@@ -621,7 +634,7 @@ pub fn run(
         let mut g = render::GifStream::create(&gif_path, &canvas, fps)?;
         let mut m = match &ffmpeg {
             Some(ff) => Some(render::Mp4Stream::spawn(
-                ff, &mp4_path, input, &canvas, fps,
+                ff, &mp4_path, input, &canvas, &clock,
             )?),
             None => None,
         };
@@ -745,9 +758,10 @@ fn to_model_frame(f: &[[f32; 2]; LANDMARK_COUNT], v: Viewport) -> crate::io::lan
     })
 }
 
-/// Runs of equal phones as segments (for the plot, when no labels were read).
-fn segments_of(times: &[f64], phones: &[Phone], fps: f64) -> Vec<PhoneSegment> {
-    let half = 0.5 / fps;
+/// Runs of equal phones as segments (for the plot, when no labels were read), frames `period`
+/// seconds long.
+fn segments_of(times: &[f64], phones: &[Phone], period: f64) -> Vec<PhoneSegment> {
+    let half = 0.5 * period;
     let mut out: Vec<PhoneSegment> = Vec::new();
     for (&t, &p) in times.iter().zip(phones) {
         match out.last_mut() {
@@ -836,7 +850,7 @@ impl Outputs {
             "{} frames at {} fps from {:.2} s of audio; the runtime ({}) took {:.3} s ({:.0}× real \
              time), lookahead {:.1} ms",
             self.frame_count,
-            self.fps,
+            render::rate_text(self.fps),
             self.audio_seconds,
             self.precision,
             self.runtime_seconds,

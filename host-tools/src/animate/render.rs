@@ -12,6 +12,7 @@ use std::process::{Command, Stdio};
 
 use plotters::prelude::*;
 use speechface::landmarks::{INNER_LIPS, JAW, NOSE, OUTER_LIPS};
+use speechface::mfsc::VideoClock;
 
 use crate::Error;
 
@@ -118,6 +119,31 @@ fn cube_palette() -> Vec<u8> {
         }
     }
     p
+}
+
+/// The frame rate of `clock` as ffmpeg reads a rate, exactly: `R / (r·H)` in lowest terms,
+/// `25` at 16 kHz and 25 fps, `8000/133` at 16 kHz and 60 fps (60.150… frames a second: the
+/// video keeps time with its audio track, where a nominal `60` would fall 9 s behind in an hour).
+pub fn frame_rate_arg(clock: &VideoClock) -> String {
+    let (mut a, mut b) = (clock.sample_rate, clock.frame_samples.max(1));
+    let (n, d) = (a, b);
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    match (n / a, d / a) {
+        (n, 1) => format!("{n}"),
+        (n, d) => format!("{n}/{d}"),
+    }
+}
+
+/// A frame rate for people: whole rates as they are (`25`), others to three decimals
+/// (`60.150`).
+pub fn rate_text(fps: f64) -> String {
+    if fps.fract() == 0.0 {
+        format!("{fps}")
+    } else {
+        format!("{fps:.3}")
+    }
 }
 
 /// Every `step`-th frame goes into the GIF, so that delays stay at 2 cs or more.
@@ -251,13 +277,14 @@ pub struct Mp4Stream {
 }
 
 impl Mp4Stream {
-    /// Starts `ffmpeg` writing `path` from pictures of `canvas` at `fps` and the audio file.
+    /// Starts `ffmpeg` writing `path` from pictures of `canvas` at the rate of `clock` (exactly:
+    /// [`frame_rate_arg`]) and the audio file.
     pub fn spawn(
         ffmpeg: &Path,
         path: &Path,
         audio: &Path,
         canvas: &Canvas,
-        fps: f64,
+        clock: &VideoClock,
     ) -> Result<Mp4Stream, Error> {
         let fail = output_error(path);
         let mut child = Command::new(ffmpeg)
@@ -266,7 +293,7 @@ impl Mp4Stream {
             .arg("-video_size")
             .arg(format!("{}x{}", canvas.width, canvas.height))
             .arg("-framerate")
-            .arg(format!("{fps}"))
+            .arg(frame_rate_arg(clock))
             .args(["-i", "-", "-i"])
             .arg(audio)
             .args([
@@ -353,6 +380,27 @@ mod tests {
         assert_eq!(gif_step(60.0), 2);
         assert_eq!(gif_frames(75, 25.0), 75);
         assert_eq!(gif_frames(75, 60.0), 38);
+    }
+
+    #[test]
+    fn video_rates_are_the_audio_s_clock_exactly() {
+        use speechface::mfsc::MfscConfig;
+        let arg = |c: MfscConfig| frame_rate_arg(&c.clock().unwrap());
+        assert_eq!(arg(MfscConfig::grid(16_000)), "25");
+        assert_eq!(arg(MfscConfig::grid(44_100)), "25");
+        assert_eq!(arg(MfscConfig::savee(48_000)), "60");
+        assert_eq!(arg(MfscConfig::savee(16_000)), "8000/133");
+        assert_eq!(arg(MfscConfig::savee(44_100)), "11025/184");
+        assert_eq!(arg(MfscConfig::grid(22_050)), "11025/442");
+        let clock = MfscConfig::savee(16_000).clock().unwrap();
+        assert_eq!(rate_text(clock.rate()), "60.150");
+        assert_eq!(rate_text(25.0), "25");
+        // GIF delays over an hour at 16 kHz / 60 fps: frame i shows at its clock time, to the
+        // centisecond (every second frame is kept: 2 of 16.625 ms).
+        let i = clock.frame_at(3600.0) as usize;
+        let cs = (i as f64 * 100.0 / clock.rate()).round();
+        assert!((cs / 100.0 - clock.start(i as u64)).abs() <= 0.005);
+        assert!((cs / 100.0 - 3600.0).abs() < clock.period());
     }
 
     #[test]

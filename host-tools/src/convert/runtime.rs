@@ -54,7 +54,8 @@ pub fn requirements(model: &Model<'_>) -> Result<Requirements, speechface::Error
 pub struct AnimatedFrame {
     /// Video frame index.
     pub index: u64,
-    /// Centre time, s.
+    /// Centre time, s, on the audio's clock: `(index + ½)·r·H / R`
+    /// ([`speechface::mfsc::VideoClock::centre`]).
     pub time: f64,
     /// Phone at the centre.
     pub phone: Phone,
@@ -311,7 +312,7 @@ pub fn animate_with(
         });
     }
     let shapes = speechface::blendshapes::BlendshapeConfig::default();
-    let mut lips = speechface::visemes::LipVisemes::new(shapes, f64::from(cfg.fps));
+    let mut lips = speechface::visemes::LipVisemes::new(shapes, model.clock().rate());
     let mut keep = |f: &speechface::animator::AnimFrame<'_>| {
         on_frame(AnimatedFrame {
             index: f.index,

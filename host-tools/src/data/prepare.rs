@@ -16,11 +16,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use speechface::landmarks::LANDMARK_COUNT;
-use speechface::mfsc::MfscConfig;
+use speechface::mfsc::{MfscConfig, VideoClock};
 use speechface::phones::{PHONE_COUNT, PHONE_NAMES};
 
 use crate::data::augment::{self, AugmentOptions};
-use crate::data::corpus::{CorpusError, Emotion, Manifest};
+use crate::data::corpus::{CorpusError, Emotion, Manifest, Utterance};
 use crate::data::features;
 use crate::data::shape::{DIM, ShapeModel};
 use crate::io::labels::phone_at;
@@ -522,6 +522,45 @@ pub fn geometry_ms(g: &speechface::mfsc::Geometry, sample_rate: u32) -> (f64, f6
     )
 }
 
+/// `utt` with its landmark track — video frames at the corpus's nominal `fps`, as the camera
+/// recorded them — moved onto the audio's video-frame clock ([`VideoClock`]): frame `v` takes
+/// the landmarks of the nominal frame that contains its centre, `⌊clock.centre(v) · fps⌋`, and
+/// the pieces follow. A frame's target is then the face at its audio's time, within half a
+/// nominal frame, however long the utterance, instead of drifting by the hop's rounding (0.25 %
+/// at 16 kHz and 60 fps: a frame every 6.7 s). Where the clock is the nominal one (16 kHz and
+/// 25 fps) the utterance is returned as it is.
+pub fn on_clock(utt: Utterance, clock: &VideoClock, fps: f64) -> Utterance {
+    if clock.drift(fps) == 0.0 || fps.is_nan() || fps <= 0.0 {
+        return utt;
+    }
+    let len = utt.landmarks.len();
+    // The nominal frame under frame v's centre (non-decreasing in v).
+    let nominal = |v: usize| (clock.centre(v as u64) * fps).floor().max(0.0) as usize;
+    // The first clock frame whose nominal frame is at or after `u`.
+    let first_at = |u: usize| {
+        let mut v = ((u as f64 / fps) / clock.period()).floor().max(0.0) as usize;
+        while v > 0 && nominal(v - 1) >= u {
+            v -= 1;
+        }
+        while nominal(v) < u {
+            v += 1;
+        }
+        v
+    };
+    let frames = first_at(len);
+    let mut out = utt;
+    out.landmarks = (0..frames).map(|v| out.landmarks[nominal(v)]).collect();
+    out.entry.frames = frames;
+    out.entry.pieces = out
+        .entry
+        .pieces
+        .iter()
+        .map(|&[a, b]| [first_at(a).min(frames), first_at(b).min(frames)])
+        .filter(|[a, b]| a < b)
+        .collect();
+    out
+}
+
 /// Prepares the imported corpus in `corpus_dir` into `out`.
 pub fn prepare(
     corpus_dir: &Path,
@@ -554,6 +593,8 @@ pub fn prepare(
             source,
         })
     })?;
+    // Video frames on the audio's clock: frame v is audio frames r·v … r·v + r − 1.
+    let clock = geometry.clock(rate);
     let windows = match opts.lookahead_ms {
         None => windows,
         Some(ms) => {
@@ -625,7 +666,7 @@ pub fn prepare(
     };
     for i in 0..manifest.utterances.len() {
         bar.inc(1);
-        let utt = manifest.load(corpus_dir, i)?;
+        let utt = on_clock(manifest.load(corpus_dir, i)?, &clock, fps);
         let audio = wav::read(&utt.audio_path)?;
         let part = part_of(i);
         // The clean audio, or (training split, with augmentation) its augmented copies.
@@ -658,7 +699,7 @@ pub fn prepare(
             let audio_video_frames = feats.frames().div_ceil(r);
             let t = utt.landmarks.len().min(audio_video_frames);
             let phones: Vec<u8> = (0..t)
-                .map(|v| phone_at(&utt.phones, (v as f64 + 0.5) / fps).index() as u8)
+                .map(|v| phone_at(&utt.phones, clock.centre(v as u64)).index() as u8)
                 .collect();
             let primary = copy.is_none_or(|c| c == 0);
             if part == Part::Train {
@@ -1270,5 +1311,83 @@ mod tests {
             "6 video frames: even"
         );
         assert!(Windows::centred(30, 7, 4).check(2).is_err());
+    }
+
+    /// An utterance of `frames` nominal video frames, frame `u`'s landmarks all `u`, with
+    /// landmarks in `pieces` only.
+    fn track(frames: usize, pieces: &[[usize; 2]]) -> Utterance {
+        let mut landmarks = vec![None; frames];
+        for &[a, b] in pieces {
+            for (u, slot) in landmarks.iter_mut().enumerate().take(b).skip(a) {
+                *slot = Some([[u as f64; 2]; LANDMARK_COUNT]);
+            }
+        }
+        Utterance {
+            entry: crate::data::corpus::UtteranceEntry {
+                id: "s_u".into(),
+                speaker: "s".into(),
+                emotion: Emotion::Neutral,
+                audio: PathBuf::from("u.wav"),
+                sample_rate: 16_000,
+                samples: 0,
+                transcript: None,
+                phones: Vec::new(),
+                frames,
+                pieces: pieces.to_vec(),
+            },
+            audio_path: PathBuf::from("u.wav"),
+            phones: Vec::new(),
+            landmarks,
+        }
+    }
+
+    #[test]
+    fn landmarks_move_onto_the_audio_s_clock() {
+        // 16 kHz, 25 fps: the clock is the nominal one; nothing moves.
+        let grid = MfscConfig::grid(16_000).clock().unwrap();
+        let u = track(500, &[[0, 200], [210, 500]]);
+        assert_eq!(on_clock(u.clone(), &grid, 25.0), u);
+        // 16 kHz, 60 fps: frames of 16.625 ms against 16.667: ten minutes of landmarks (36 000
+        // nominal frames) cover 36 090 frames of the audio's clock.
+        let savee = MfscConfig::savee(16_000).clock().unwrap();
+        let n = 36_000;
+        let u = track(n, &[[0, 1000], [1003, n]]);
+        let c = on_clock(u, &savee, 60.0);
+        assert_eq!(c.landmarks.len(), 36_090);
+        assert_eq!(c.entry.frames, c.landmarks.len());
+        for (v, lm) in c.landmarks.iter().enumerate() {
+            // Frame v shows the nominal frame under its centre: within half a nominal frame of
+            // its time, at the start as after ten minutes.
+            let centre = savee.centre(v as u64);
+            let u = (centre * 60.0).floor() as usize;
+            assert!(((u as f64 + 0.5) / 60.0 - centre).abs() <= 0.5 / 60.0);
+            match lm {
+                Some(p) => assert_eq!(p[0][0], u as f64, "frame {v}"),
+                None => assert!((1000..1003).contains(&u), "frame {v}"),
+            }
+        }
+        // The pieces follow: frames under nominal 0..1000 and 1003..36 000.
+        let first = |u: usize| (0..).find(|&v| (savee.centre(v) * 60.0).floor() as usize >= u);
+        let [a, b] = [first(1000).unwrap() as usize, first(1003).unwrap() as usize];
+        assert_eq!(c.entry.pieces, vec![[0, a], [b, 36_090]]);
+        assert!(c.landmarks[..a].iter().all(Option::is_some));
+        assert!(c.landmarks[a..b].iter().all(Option::is_none));
+        assert!(c.landmarks[b..].iter().all(Option::is_some));
+        // Before, frame v showed nominal frame v: 90 frames (1.5 s) late after ten minutes.
+        assert_eq!(c.landmarks[36_089].unwrap()[0][0], 35_999.0);
+        // A rate whose frames are longer than the nominal ones skips a nominal frame now and
+        // then (44.1 kHz, 60 fps: 736 samples, 16.69 ms).
+        let cd = MfscConfig::savee(44_100).clock().unwrap();
+        let c = on_clock(track(n, &[[0, n]]), &cd, 60.0);
+        assert_eq!(c.landmarks.len(), 35_951);
+        assert_eq!(c.entry.pieces, vec![[0, 35_951]]);
+        let shown =
+            |w: &[Option<crate::io::landmarks::Shape>]| w[1].unwrap()[0][0] - w[0].unwrap()[0][0];
+        assert!(c.landmarks.windows(2).any(|w| shown(w) == 2.0));
+        assert!(
+            c.landmarks
+                .windows(2)
+                .all(|w| (1.0..=2.0).contains(&shown(w)))
+        );
     }
 }

@@ -560,9 +560,9 @@ pub fn prepared_from_recordings(
             }
             None => vec![],
         };
-        let fps = f64::from(config.fps);
+        let clock = model.clock();
         let phones = (0..t)
-            .map(|v| crate::io::labels::phone_at(&segments, (v as f64 + 0.5) / fps).index() as u8)
+            .map(|v| crate::io::labels::phone_at(&segments, clock.centre(v as u64)).index() as u8)
             .collect();
         utterances.push(PreparedUtterance {
             id: wav.display().to_string(),

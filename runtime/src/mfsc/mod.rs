@@ -11,8 +11,10 @@
 //!    (25 ms by default); rounding is half away from zero.
 //! 3. **Pre-emphasis** over the continuous signal: `y[n] = x[n] − 0.97·x[n−1]`, `x[−1] = 0`.
 //! 4. **Framing**: audio frame `j` takes `y[j·H + ⌊H/2⌋ − ⌊W/2⌋ + n]` for `n = 0..W−1`, zero
-//!    outside the signal, so audio frames `r·v … r·v+r−1` belong to video frame `v`. A signal of
-//!    `L` samples has `⌈L/H⌉` frames: the last is the one whose hop start `j·H` is inside it.
+//!    outside the signal, so audio frames `r·v … r·v+r−1` belong to video frame `v`, which
+//!    starts at `v·r·H / R` seconds ([`VideoClock`]: the video frames' clock is the audio's, not
+//!    the nominal `v / F`). A signal of `L` samples has `⌈L/H⌉` frames: the last is the one
+//!    whose hop start `j·H` is inside it.
 //! 5. **Window and spectrum**: symmetric Hamming window `0.54 − 0.46·cos(2πn/(W−1))`; zero-pad
 //!    to `N`, the next power of two `≥ W`; power spectrum `|X[k]|²` for `k = 0..N/2`.
 //! 6. **Filterbank**: `B` (40) triangular filters whose centres are equally spaced on the HTK mel
@@ -42,7 +44,7 @@ pub mod fixed;
 
 pub use config::{
     ENERGY_FLOOR, Geometry, MAX_AUDIO_FPS, MAX_BANDS, MAX_FFT_LEN, MAX_FPS, MIN_FFT_LEN, MIN_FPS,
-    MfscConfig, PREEMPHASIS, SUPPORTED_SAMPLE_RATES,
+    MfscConfig, PREEMPHASIS, SUPPORTED_SAMPLE_RATES, VideoClock,
 };
 pub use extractor::{Frame, Mfsc, Repairs};
 pub use fixed::MfscFixed;

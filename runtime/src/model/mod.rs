@@ -653,6 +653,12 @@ impl<'a> Model<'a> {
         &self.geometry
     }
 
+    /// The video-frame clock: frame `v` covers samples `[v·r·H, (v + 1)·r·H)`
+    /// ([`VideoClock`](crate::mfsc::VideoClock)).
+    pub fn clock(&self) -> crate::mfsc::VideoClock {
+        self.geometry.clock(self.blob.mfsc.sample_rate)
+    }
+
     /// The network.
     pub fn network(&self) -> &Network<'a> {
         &self.blob.network
