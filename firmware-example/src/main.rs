@@ -349,7 +349,7 @@ fn fill_real(buf: &mut [f32], next: &mut impl FnMut() -> u32) {
     }
 }
 
-/// The integer front-end's loops (the Armv7E-M instructions of `kernels::arm_fixed` where the
+/// The integer front-end's loops (the Armv7E-M instructions of `kernels::arm::fixed` where the
 /// build has them) against the reference on random data: the 512-point FFT, the window, the
 /// split and the filterbank runs; the number of cases.
 #[inline(never)]

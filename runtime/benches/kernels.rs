@@ -7,7 +7,7 @@ use std::hint::black_box;
 
 #[cfg(target_arch = "x86_64")]
 fn bench(c: &mut Criterion) {
-    use speechface::kernels::dsp::x86::{Tier, rows_i8_with};
+    use speechface::kernels::x86::{Tier, rows_i8_with};
     let mut seed = 7u32;
     let mut next = move || {
         seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);

@@ -45,10 +45,11 @@
 //! - `defmt`: derives `defmt::Format` for the error and configuration types.
 //! - `dsp`: the int8 kernels use the Armv7E-M DSP instructions (`SMLAD`, `SXTB16`, `SSUB8`
 //!   with `SEL`; Cortex-M4, M7, M33 with DSP), and on hard-float targets the MFSC window and
-//!   filterbank use hand-scheduled FPU loops (`VLDM`, `VSTM`), through [`kernels::dsp`], and
+//!   filterbank use hand-scheduled FPU loops (`VLDM`, `VSTM`), through [`kernels::arm`], and
 //!   the integer front-end's FFT, window, split and filterbank run as `SMULWB`/`SMLAWB`
-//!   loops ([`kernels::arm_fixed`]): the crate's only `unsafe` code; the same bits as without
-//!   it, and no effect on other architectures.
+//!   loops ([`kernels::arm::fixed`]): with `kernels::x86`'s calls of its AVX2 and AVX-512
+//!   loops, the crate's only `unsafe` code; the same bits as without it, and no effect on other
+//!   architectures.
 //!
 //! ## Guarantees
 //! - Float maths go through `libm` and `core` only, so results do not depend on the platform's
@@ -56,7 +57,8 @@
 //! - All state has a size fixed at compile time (see [`mfsc::Mfsc`]'s const parameter).
 #![cfg_attr(not(test), no_std)]
 #![deny(missing_docs)]
-// Denied everywhere but in the Arm instructions of `kernels::dsp` and `kernels::arm_fixed`.
+// Denied everywhere but in the Arm instructions of `kernels::arm` (and `kernels::arm::fixed`)
+// and the AVX tier calls of `kernels::x86`.
 #![deny(unsafe_code)]
 // No panicking shortcuts in the device code (tests may use them).
 #![cfg_attr(

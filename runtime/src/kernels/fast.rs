@@ -1,36 +1,22 @@
 //! The kernels the network and the MFSC front-end run. Same results as [`super::reference`], bit
 //! for bit.
 //!
-//! int8: every output is one contiguous dot product ([`dot_i8`]: 32 independent lanes, which
-//! compilers vectorise into multiply-add instructions), dense rows and convolution windows alike
-//! (the position-major convolution layout makes each window contiguous). On Armv7E-M with the
-//! `dsp` feature, [`super::dsp`]: dense layers three rows per pass with `SMLAD`, convolutions two
-//! positions by two filters. Integer sums wrap like the reference's (they cannot overflow for the
-//! layer sizes the loader accepts), so lane order does not matter. `f32`: four dense rows per pass
-//! over the input, each row's terms still added in order, so the results are the reference's bits.
+//! This module picks, per kernel and target, which form runs: the instruction-level ones
+//! (Armv7E-M with the `dsp` feature: [`super::dsp`]'s int8 kernels and [`super::arm`]'s FPU and
+//! integer front-end loops; x86-64: `super::x86`, after run-time detection), or the plain-Rust
+//! ones of [`super::portable`] and of this module.
+//!
+//! int8: every output is one contiguous dot product ([`super::portable::dot_i8`]: 32 independent
+//! lanes, which compilers vectorise into multiply-add instructions), dense rows and convolution
+//! windows alike (the position-major convolution layout makes each window contiguous). On
+//! Armv7E-M with the `dsp` feature: dense layers three rows per pass with `SMLAD`, convolutions
+//! two positions by two filters. Integer sums wrap like the reference's (they cannot overflow for
+//! the layer sizes the loader accepts), so lane order does not matter. `f32`: four dense rows per
+//! pass over the input, each row's terms still added in order, so the results are the
+//! reference's bits.
 
 use super::{BandSums, f32_at};
 use microfft::Complex32;
-
-/// `Σᵢ a[i]·b[i]` over int8 values, 32 lanes at a time (what compilers turn into
-/// multiply-add vector instructions); integer sums, so any order gives the same result.
-#[inline(always)]
-pub fn dot_i8(a: &[i8], b: &[u8]) -> i32 {
-    const L: usize = 32;
-    let mut lanes = [0i32; L];
-    let (ca, cb) = (a.chunks_exact(L), b.chunks_exact(L));
-    let (ra, rb) = (ca.remainder(), cb.remainder());
-    for (x, w) in ca.zip(cb) {
-        for ((s, &xi), &wi) in lanes.iter_mut().zip(x).zip(w) {
-            *s = s.wrapping_add(i32::from(xi) * i32::from(wi as i8));
-        }
-    }
-    let mut sum = lanes.iter().fold(0i32, |s, &v| s.wrapping_add(v));
-    for (&xi, &wi) in ra.iter().zip(rb) {
-        sum = sum.wrapping_add(i32::from(xi) * i32::from(wi as i8));
-    }
-    sum
-}
 
 /// See [`super::reference::dense_i8`]: one contiguous dot product per output row.
 pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
@@ -42,73 +28,28 @@ pub fn dense_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
 }
 
 /// `out[r] = x · w[r]` for each row: three rows per pass with the DSP instructions on Armv7E-M
-/// (feature `dsp`), [`rows_portable`] compiled for AVX2 on x86-64 processors that have it
-/// ([`super::dsp::x86`]), [`rows_scalar`] on the other 32-bit targets, [`rows_portable`]
-/// elsewhere.
+/// (feature `dsp`), [`rows_portable`](super::portable::rows_portable) compiled for AVX2 on
+/// x86-64 processors that have it (`super::x86`), [`super::portable::rows_scalar`] on the other
+/// 32-bit targets, [`super::portable::rows_portable`] elsewhere.
 #[inline(always)]
 fn rows_i8(x: &[i8], w: &[u8], out: &mut [i32]) {
     #[cfg(all(target_arch = "arm", feature = "dsp"))]
     super::dsp::rows_i8(x, w, out);
     #[cfg(target_arch = "x86_64")]
-    super::dsp::x86::rows_i8(x, w, out);
+    super::x86::rows_i8(x, w, out);
     // 32-bit cores without SIMD (Cortex-M0+, M3, RISC-V; also wasm32 and i686): four rows at a
     // time, each input byte loaded once for the four.
     #[cfg(all(
         target_pointer_width = "32",
         not(any(all(target_arch = "arm", feature = "dsp"), target_arch = "x86_64"))
     ))]
-    rows_scalar(x, w, out);
+    super::portable::rows_scalar(x, w, out);
     #[cfg(not(any(
         all(target_arch = "arm", feature = "dsp"),
         target_arch = "x86_64",
         target_pointer_width = "32"
     )))]
-    rows_portable(x, w, out);
-}
-
-/// [`rows_portable`] for 32-bit scalar cores: four rows per pass, their four sums in registers,
-/// each input byte loaded once for the four (a load and a multiply-accumulate per MAC instead of
-/// the lanes' loads and stores). The same sums: integer additions in any order.
-#[inline(always)]
-#[cfg_attr(
-    not(all(
-        target_pointer_width = "32",
-        not(any(all(target_arch = "arm", feature = "dsp"), target_arch = "x86_64"))
-    )),
-    allow(dead_code)
-)]
-pub fn rows_scalar(x: &[i8], w: &[u8], out: &mut [i32]) {
-    let n = x.len().max(1);
-    let mut quads = out.chunks_exact_mut(4);
-    let mut rows = w.chunks_exact(4 * n);
-    for (quad, rows4) in (&mut quads).zip(&mut rows) {
-        let (r0, rest) = rows4.split_at(n);
-        let (r1, rest) = rest.split_at(n);
-        let (r2, r3) = rest.split_at(n);
-        let (mut s0, mut s1, mut s2, mut s3) = (0i32, 0i32, 0i32, 0i32);
-        for ((((&xi, &a), &b), &c), &d) in x.iter().zip(r0).zip(r1).zip(r2).zip(r3) {
-            let xi = i32::from(xi);
-            s0 = s0.wrapping_add(xi * i32::from(a as i8));
-            s1 = s1.wrapping_add(xi * i32::from(b as i8));
-            s2 = s2.wrapping_add(xi * i32::from(c as i8));
-            s3 = s3.wrapping_add(xi * i32::from(d as i8));
-        }
-        quad.copy_from_slice(&[s0, s1, s2, s3]);
-    }
-    let rest = rows.remainder().chunks_exact(n);
-    for (acc, row) in quads.into_remainder().iter_mut().zip(rest) {
-        *acc = x.iter().zip(row).fold(0i32, |s, (&xi, &wi)| {
-            s.wrapping_add(i32::from(xi) * i32::from(wi as i8))
-        });
-    }
-}
-
-/// One [`dot_i8`] per row: the portable row loop.
-#[inline(always)]
-pub fn rows_portable(x: &[i8], w: &[u8], out: &mut [i32]) {
-    for (acc, row) in out.iter_mut().zip(w.chunks_exact(x.len().max(1))) {
-        *acc = dot_i8(x, row);
-    }
+    super::portable::rows_portable(x, w, out);
 }
 
 /// See [`super::reference::one_hot_i8`]: four rows per pass over the hot positions, each
@@ -165,8 +106,8 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
     }
 }
 
-/// See [`super::reference::max_pool_i8`]; on Armv7E-M with `dsp`, [`super::dsp::max_pool_i8`]
-/// takes four filters per instruction pair.
+/// See [`super::reference::max_pool_i8`]; on Armv7E-M with `dsp`,
+/// [`super::dsp::max_pool_i8`] takes four filters per instruction pair.
 pub fn max_pool_i8(
     x: &[i8],
     len: usize,
@@ -182,17 +123,17 @@ pub fn max_pool_i8(
 }
 
 /// See [`super::reference::product_f32`]; on Arm with the `dsp` feature and a hard-float FPU,
-/// `dsp::product_f32` (Arm builds only) multiplies eight at a time (the same IEEE products).
+/// `arm::product_f32` (Arm builds only) multiplies eight at a time (the same IEEE products).
 #[inline]
 pub fn product_f32(out: &mut [f32], x: &[f32], w: &[f32]) {
     #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
-    super::dsp::product_f32(out, x, w);
+    super::arm::product_f32(out, x, w);
     #[cfg(not(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf")))]
     super::reference::product_f32(out, x, w);
 }
 
 /// See [`super::reference::filterbank_f32`]; on Arm with the `dsp` feature and a hard-float
-/// FPU, `dsp::filterbank_f32` (Arm builds only: the same operations, in one loop of
+/// FPU, `arm::filterbank_f32` (Arm builds only: the same operations, in one loop of
 /// instructions).
 #[inline]
 pub fn filterbank_f32(
@@ -204,7 +145,7 @@ pub fn filterbank_f32(
     bands: usize,
 ) {
     #[cfg(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf"))]
-    super::dsp::filterbank_f32(sums, spectrum, segment, weights, energies, bands);
+    super::arm::filterbank_f32(sums, spectrum, segment, weights, energies, bands);
     #[cfg(not(all(target_arch = "arm", feature = "dsp", target_abi = "eabihf")))]
     super::reference::filterbank_f32(sums, spectrum, segment, weights, energies, bands);
 }
@@ -318,12 +259,12 @@ pub fn conv_f32(x: &[f32], c: usize, l: usize, w: &[u8], k: usize, out: &mut [f3
 /// span-`2m` ones `(x0, x2)` with `W_{4m}^p` and `(x1, x3)` with `W_{4m}^{p+m}`; a last radix-2
 /// stage when `log₂(N/2)` is odd. Every butterfly is the reference's, on the same inputs, so
 /// the bits are (tested). On Armv7E-M with the `dsp` feature and `N = 512`, the passes are
-/// [`super::arm_fixed`]'s column loops.
+/// [`super::arm::fixed`]'s column loops.
 pub fn fft_fixed<const N: usize>(buf: &mut [i32; N], twiddles: &[i16; N]) -> i32 {
     let n = N / 2;
     let (mut m, mut stages) = (1, 0);
     while 4 * m <= n {
-        if !super::arm_fixed::fft_fixed_pass(buf, twiddles, m) {
+        if !super::arm::fixed::fft_fixed_pass(buf, twiddles, m) {
             fft_fixed_pass(buf, twiddles, m);
         }
         m *= 4;
@@ -362,7 +303,7 @@ pub fn fft_fixed_pass(buf: &mut [i32], twiddles: &[i16], m: usize) {
 }
 
 /// See [`super::reference::window_fixed`]; on Armv7E-M with the `dsp` feature, one loop of
-/// instructions ([`super::arm_fixed`]), for pair runs whose window is word-aligned.
+/// instructions ([`super::arm::fixed`]), for pair runs whose window is word-aligned.
 #[inline]
 pub fn window_fixed(
     y: &[i32],
@@ -372,23 +313,23 @@ pub fn window_fixed(
     from: usize,
     bits: u32,
 ) {
-    if !super::arm_fixed::window_fixed(y, w, shift, out, from, bits) {
+    if !super::arm::fixed::window_fixed(y, w, shift, out, from, bits) {
         super::reference::window_fixed(y, w, shift, out, from, bits);
     }
 }
 
 /// See [`super::reference::band_run_fixed`]; on Armv7E-M with the `dsp` feature, one loop of
-/// 13 instructions per bin ([`super::arm_fixed`]).
+/// 13 instructions per bin ([`super::arm::fixed`]).
 #[inline]
 pub fn band_run_fixed(bins: &[i32], rise: &[u16], drop: u32) -> [(u64, u32); 2] {
-    super::arm_fixed::band_run_fixed(bins, rise, drop)
+    super::arm::fixed::band_run_fixed(bins, rise, drop)
         .unwrap_or_else(|| super::reference::band_run_fixed(bins, rise, drop))
 }
 
 /// See [`super::reference::split_fixed`]; on Armv7E-M with the `dsp` feature and the 512-point
-/// transform's shape, one loop of 29 instructions per pair of bins ([`super::arm_fixed`]).
+/// transform's shape, one loop of 29 instructions per pair of bins ([`super::arm::fixed`]).
 #[inline]
 pub fn split_fixed(low: &mut [i32], high: &mut [i32], twiddles: &[i16]) -> u32 {
-    super::arm_fixed::split_fixed(low, high, twiddles)
+    super::arm::fixed::split_fixed(low, high, twiddles)
         .unwrap_or_else(|| super::reference::split_fixed(low, high, twiddles))
 }

@@ -1,10 +1,9 @@
 //! The inner loops of the network and of the MFSC front-ends, each twice:
 //! [`reference`](mod@reference), written for clarity, and [`fast`], the one the runtime runs,
-//! written for speed ([`dsp`] and [`arm_fixed`] hold the instruction-level versions `fast` picks
-//! on Arm). They agree bit for bit (tests below and the firmware example's self-test compare
-//! them on random data; the firmware's MFSC hashes compare the integer front-end's loops with the
-//! host's on every core), including the `f32` kernels: the fast ones change which outputs are
-//! computed together, never the order in which one output's terms are added. The integer
+//! written for speed. They agree bit for bit (tests below and the firmware example's self-test
+//! compare them on random data; the firmware's MFSC hashes compare the integer front-end's loops
+//! with the host's on every core), including the `f32` kernels: the fast ones change which outputs
+//! are computed together, never the order in which one output's terms are added. The integer
 //! front-end's arithmetic (`mfsc::MfscFixed`) is defined here too: [`reference::mulw`],
 //! [`reference::fft_fixed`], [`reference::split_fixed`], [`reference::band_run_fixed`].
 //!
@@ -17,14 +16,39 @@
 //!
 //! Lengths are checked by the callers (the model loader and [`crate::network`]); a kernel given
 //! inconsistent lengths computes over the overlap and never panics.
+//!
+//! # Modules
+//! - [`reference`](mod@reference): the definitions.
+//! - [`fast`]: what the runtime calls; it picks, per kernel and target, one of the forms below or
+//!   its own plain-Rust loop.
+//! - [`arm`]: every Arm `asm!` block: the int8 DSP instructions and word loops (Armv7E-M), the
+//!   MFSC front-end's FPU loops, and [`arm::fixed`], the integer front-end's loops.
+//! - `x86` (x86-64 builds): the portable int8 row loop compiled for AVX2 and AVX-512, picked at
+//!   run time.
+//! - [`dsp`]: the int8 kernels written for the DSP instructions, their structure written once
+//!   over [`dsp::Isa`]: the instructions ([`arm`]) on Arm with the `dsp` feature, their
+//!   plain-Rust [`models`] elsewhere (so the structure is tested on any host against the
+//!   reference).
+//! - [`simd32`]: the instructions' interface ([`simd32::Simd32`]) that [`arm`] and [`models`]
+//!   implement and [`dsp`] runs.
+//! - [`portable`]: the plain-Rust int8 row loops.
+//!
+//! The imports go one way: `fast` → `dsp`, `arm`, `x86`, `portable`; `dsp` → `arm` or `models`;
+//! `arm`, `models` and `dsp` → `simd32`; `x86` → `portable`; all of them → `reference` and this
+//! module.
 
-pub mod arm_fixed;
+pub mod arm;
 pub mod dsp;
 pub mod fast;
+pub mod models;
+pub mod portable;
 pub mod reference;
+pub mod simd32;
+#[cfg(target_arch = "x86_64")]
+pub mod x86;
 
 /// A value on an 8-byte boundary: the integer front-end's tables and buffers, which the Armv7E-M
-/// loops read as words and pairs of words ([`arm_fixed`] declines unaligned tables).
+/// loops read as words and pairs of words ([`arm::fixed`] declines unaligned tables).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C, align(8))]
 pub struct Aligned<T>(pub T);
@@ -115,7 +139,7 @@ pub(crate) fn i32_at(bytes: &[u8], i: usize) -> i32 {
 
 #[cfg(test)]
 mod tests {
-    use super::{fast, reference};
+    use super::{fast, portable, reference};
 
     struct Lcg(u64);
     impl Lcg {
@@ -153,10 +177,10 @@ mod tests {
             fast::dense_i8(&x, &w, &mut b);
             assert_eq!(a, b, "{n_in}×{n_out}");
             // Each portable form, whichever this target dispatches to.
-            fast::rows_scalar(&x, &w, &mut b);
+            portable::rows_scalar(&x, &w, &mut b);
             assert_eq!(a, b, "{n_in}×{n_out} scalar rows");
             b.fill(3);
-            fast::rows_portable(&x, &w, &mut b);
+            portable::rows_portable(&x, &w, &mut b);
             assert_eq!(a, b, "{n_in}×{n_out} lanes");
             // Extremes: every product −127·−127 must not overflow for these widths.
             let x = vec![-127i8; n_in];

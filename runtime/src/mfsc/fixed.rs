@@ -25,7 +25,7 @@
 //!    mulw(b_im, w_re))` (`b >> 1` for `w = 1`) and gives `(a >> 1) ± t`: each stage halves, so
 //!    no value passes 29 bits. The split gives `X[k] = (E >> 1) − i·t` from `E = Z[k] + conj
 //!    Z[N/2−k]` and `t` the same half product of `O = Z[k] − conj Z[N/2−k]` and `W^k`
-//!    ([`crate::kernels::reference`] defines each step; on Armv7E-M `kernels::arm_fixed` runs
+//!    ([`crate::kernels::reference`] defines each step; on Armv7E-M `kernels::arm::fixed` runs
 //!    them two stages at a time, the same bits).
 //! 5. **Power** from the bins' components shifted so that the largest of the frame (its bits
 //!    from `v ^ (v >> 31)`) has at most `(48 − log₂(N/2)) / 2` bits (20 at 512 points): `p =

@@ -1,13 +1,13 @@
 //! The integer front-end's loops on Armv7E-M, as `asm!` blocks: the FFT's radix-2² passes
-//! ([`super::fast::fft_fixed`], for the 512-point transform of the 16 kHz setting), the window
-//! ([`window_fixed`]), the real split ([`split_fixed`]) and the filterbank's segment sums
-//! ([`band_run_fixed`]). Each is the instructions of [`super::reference`]'s arithmetic —
-//! `SMULWB`/`SMULWT` are [`mulw`](super::reference::mulw) (`⌊x·c / 2¹⁶⌋`, the halfword `c`
+//! ([`crate::kernels::fast::fft_fixed`], for the 512-point transform of the 16 kHz setting), the
+//! window ([`window_fixed`]), the real split ([`split_fixed`]) and the filterbank's segment sums
+//! ([`band_run_fixed`]). Each is the instructions of [`crate::kernels::reference`]'s arithmetic —
+//! `SMULWB`/`SMULWT` are [`mulw`](crate::kernels::reference::mulw) (`⌊x·c / 2¹⁶⌋`, the halfword `c`
 //! signed), `SMLAWB` adds one more such product, the halving butterfly's `(a >> 1) ± t` is one
-//! `ADD`/`RSB` with the shifted operand, `SMULL`/`SMLAL`/`UMLAL`/`MLA` the filterbank's exact
-//! sums. The same integers in the same order: the results are the reference's bits (the
-//! firmware example checks these loops against the reference at start-up, and the front-end's
-//! output against the host's, bit for bit, on the Cortex-M4F and M33).
+//! `ADD`/`RSB` with the shifted operand, `SMULL`/`SMLAL`/`UMLAL`/`MLA` the filterbank's exact sums.
+//! The same integers in the same order: the results are the reference's bits (the firmware example
+//! checks these loops against the reference at start-up, and the front-end's output against the
+//! host's, bit for bit, on the Cortex-M4F and M33).
 //!
 //! A pass of span `m` holds groups of `4m` complex values; its column `p` of a group is `x0 …
 //! x3` at `p, p + m, p + 2m, p + 3m`: the butterflies `(x0, x1)` and `(x2, x3)` with
@@ -285,10 +285,10 @@ columns!(columns_16, 16);
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
 columns!(columns_64, 64);
 
-/// [`super::reference::window_fixed`] in one loop of 13 instructions per pair (`LDRD` of the
-/// samples, the shift, one `LDR` of the two window halfwords, `SMULWB`/`SMULWT`, `RBIT` and a
-/// shift for the bit-reversed place, one `STRD`), when `w` is word-aligned, `out` holds every
-/// place (`2^(bits+1)` values), `bits ≥ 1` and one of the shifts is 0; returns whether it ran.
+/// [`crate::kernels::reference::window_fixed`] in one loop of 13 instructions per pair (`LDRD` of
+/// the samples, the shift, one `LDR` of the two window halfwords, `SMULWB`/`SMULWT`, `RBIT` and a
+/// shift for the bit-reversed place, one `STRD`), when `w` is word-aligned, `out` holds every place
+/// (`2^(bits+1)` values), `bits ≥ 1` and one of the shifts is 0; returns whether it ran.
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
 #[allow(unsafe_code)]
 pub fn window_fixed(
@@ -375,8 +375,8 @@ pub fn window_fixed(
     false
 }
 
-/// [`super::reference::band_run_fixed`] in one loop of 13 instructions per bin (`LDRD` of the
-/// bin, two shifts, `SMULL` and `SMLAL` for the power, `LDRH` of the weight, `RSB` for its
+/// [`crate::kernels::reference::band_run_fixed`] in one loop of 13 instructions per bin (`LDRD`
+/// of the bin, two shifts, `SMULL` and `SMLAL` for the power, `LDRH` of the weight, `RSB` for its
 /// complement, `UMLAL` and `MLA` per band, the loop), for at least one bin and `drop < 32`.
 #[cfg(all(target_arch = "arm", feature = "dsp"))]
 #[allow(unsafe_code)]
@@ -444,8 +444,8 @@ pub fn band_run_fixed(_bins: &[i32], _rise: &[u16], _drop: u32) -> Option<[(u64,
     None
 }
 
-/// [`super::reference::split_fixed`] for the 512-point transform (`low` and `high` 256 i32s
-/// each, `twiddles` word-aligned and at least 256 long): one loop over `k = 1 … 127` of two
+/// [`crate::kernels::reference::split_fixed`] for the 512-point transform (`low` and `high` 256
+/// i32s each, `twiddles` word-aligned and at least 256 long): one loop over `k = 1 … 127` of two
 /// `LDRD`s, the twiddle word, four additions for `E` and `O`, the five multiplies of `cmulw`,
 /// six instructions for the outputs (the halving of `E` in their shifted operands), two
 /// `STRD`s, eight for the bound (`EOR` with the sign, `ORR`) and the loop: 29 per pair.
