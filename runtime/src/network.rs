@@ -437,7 +437,7 @@ mod tests {
         );
         let lc = len - k + 1;
         let (pool, stride) = (usize::from(c.pool), usize::from(c.stride));
-        let lp = (lc - pool) / stride + 1;
+        let lp = crate::kernels::pooled_len(lc, pool, stride);
         // Position-major: x [len][ch], w [f][k][ch], output [lp][filters].
         let nf = c.filters as usize;
         let y = |p: usize, f: usize| {

@@ -111,7 +111,7 @@ impl FConv {
 
     /// Length after pooling.
     pub fn pooled_len(&self) -> usize {
-        (self.conv_len().saturating_sub(self.pool)) / self.stride.max(1) + 1
+        speechface::kernels::pooled_len(self.conv_len(), self.pool, self.stride)
     }
 }
 

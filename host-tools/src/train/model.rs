@@ -177,7 +177,7 @@ impl ModelConfig {
             }
             len = len - s.kernel + 1;
             out[2 * i] = len;
-            len = (len - s.pool) / s.stride + 1;
+            len = speechface::kernels::pooled_len(len, s.pool, s.stride);
             out[2 * i + 1] = len;
         }
         Ok(out)

@@ -167,7 +167,7 @@ pub fn max_pool_i8(
     if filters == 0 || !filters.is_multiple_of(4) {
         return super::reference::max_pool_i8(x, len, filters, pool, stride, out);
     }
-    let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
+    let pooled = super::pooled_len(len, pool, stride);
     let x: &[u8] = bytemuck::cast_slice(x);
     let out: &mut [u8] = bytemuck::cast_slice_mut(out);
     for (p, dst) in out.chunks_exact_mut(filters).take(pooled).enumerate() {
@@ -237,7 +237,7 @@ mod tests {
             (7, 6, 2, 1),
         ] {
             let x: std::vec::Vec<i8> = (0..len * f).map(|_| rng.next() as i8).collect();
-            let pooled = len.saturating_sub(pool) / stride + 1;
+            let pooled = crate::kernels::pooled_len(len, pool, stride);
             let (mut a, mut b) = (vec![1i8; pooled * f + 3], vec![2i8; pooled * f + 3]);
             super::super::reference::max_pool_i8(&x, len, f, pool, stride, &mut a);
             max_pool_i8(&x, len, f, pool, stride, &mut b);

@@ -47,6 +47,15 @@ pub mod simd32;
 #[cfg(target_arch = "x86_64")]
 pub mod x86;
 
+/// The length of `len` positions max-pooled with windows of `pool` at steps of `stride`:
+/// `(len − pool) / stride + 1`, one when `len < pool` (the window reaches past the end), and
+/// `stride` 0 taken as 1. The one formula the loader, the network, the kernels and the host use.
+#[inline]
+pub const fn pooled_len(len: usize, pool: usize, stride: usize) -> usize {
+    let stride = if stride == 0 { 1 } else { stride };
+    len.saturating_sub(pool) / stride + 1
+}
+
 /// A value on an 8-byte boundary: the integer front-end's tables and buffers, which the Armv7E-M
 /// loops read as words and pairs of words ([`arm::fixed`] declines unaligned tables).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -437,5 +446,27 @@ mod tests {
                 "bands, round {round}"
             );
         }
+    }
+
+    #[test]
+    fn the_pooled_length_is_the_number_of_windows_that_start_inside() {
+        for len in 0..40usize {
+            for pool in 1..6usize {
+                for stride in 1..5usize {
+                    // Windows start at 0, stride, 2·stride, … while the window fits, at least one.
+                    let fits = (0..len)
+                        .step_by(stride)
+                        .filter(|&s| s + pool <= len)
+                        .count();
+                    assert_eq!(
+                        super::pooled_len(len, pool, stride),
+                        fits.max(1),
+                        "{len} {pool} {stride}"
+                    );
+                }
+            }
+        }
+        assert_eq!(super::pooled_len(10, 2, 0), super::pooled_len(10, 2, 1));
+        assert_eq!(super::pooled_len(usize::MAX, 1, 1), usize::MAX);
     }
 }

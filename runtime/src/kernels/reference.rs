@@ -59,7 +59,7 @@ pub fn conv_i8(x: &[i8], c: usize, l: usize, w: &[u8], k: usize, out: &mut [i32]
 }
 
 /// Max-pooling along positions of a `[len][filters]` map into `[pooled][filters]`,
-/// `pooled = (len − pool) / stride + 1` (one when `len < pool`): output `p` is the largest of
+/// `pooled = (len − pool) / stride + 1` ([`super::pooled_len`]: one when `len < pool`): output `p` is the largest of
 /// rows `p · stride ..` (`pool` of them, or as many as there are).
 pub fn max_pool_i8(
     x: &[i8],
@@ -80,7 +80,7 @@ pub fn max_pool<T: Copy>(
     lowest: T,
     max: impl Fn(T, T) -> T,
 ) {
-    let pooled = (len.saturating_sub(pool)) / stride.max(1) + 1;
+    let pooled = super::pooled_len(len, pool, stride);
     for (p, dst) in out
         .chunks_exact_mut(filters.max(1))
         .take(pooled)

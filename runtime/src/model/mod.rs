@@ -536,7 +536,7 @@ impl<'a> Model<'a> {
                     });
                 }
                 let conv_len = len - kern + 1;
-                let pooled = (conv_len - pool) / stride + 1;
+                let pooled = crate::kernels::pooled_len(conv_len, pool, stride);
                 let filters = c.filters as usize;
                 check_params(&c.params, channels * kern, filters, true, precision)?;
                 parameters += (filters * channels) as u64 * kern as u64 + filters as u64;
