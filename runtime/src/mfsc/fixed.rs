@@ -40,7 +40,7 @@
 //!
 //! Against the `f32` front-end on the 16 bundled real clips the mean absolute difference is
 //! about 1.2·10⁻⁴ ln units and the largest 0.032 (`tests/tests/mfsc_fixed.rs`; docs/mfsc.md).
-//! On the Cortex-M4F it takes 29 575 instructions per frame (2026-12-18; 102 826 with the
+//! On the Cortex-M4F it takes 29 544 instructions per frame (2026-12-18; 102 826 with the
 //! first, radix-2 code in plain Rust).
 
 use super::config::{ENERGY_FLOOR, Geometry, MAX_BANDS, MfscConfig};
@@ -77,7 +77,7 @@ const fn component_bits(n: usize) -> u32 {
 /// Streaming integer MFSC extractor for an FFT of `N` points: the API of
 /// [`Mfsc`](super::Mfsc), the same framing and streaming guarantees (chunking never changes a
 /// bit), integer arithmetic throughout (see the [module docs](self)). Its state is about
-/// `15·N + 12·MAX_BANDS` bytes and a 516-byte log table (9.7 KB for `N = 512`; the `f32` one's
+/// `14·N + 14·MAX_BANDS` bytes and a 516-byte log table (9 600 B for `N = 512`; the `f32` one's
 /// is 9.2 KB).
 #[derive(Clone)]
 pub struct MfscFixed<const N: usize> {
@@ -88,8 +88,9 @@ pub struct MfscFixed<const N: usize> {
     /// (`round(·32768)`; `k = 0`, which would need 32 768, is never read: it is the trivial
     /// butterfly).
     twiddles: Aligned<[i16; N]>,
-    /// Per bin `k = 0..=N/2`: its filterbank segment.
-    segment: [u8; N],
+    /// The Nyquist bin's filterbank segment (`NO_SEGMENT` when it is outside the filterbank);
+    /// the interior bins' segments are `runs`.
+    nyq_segment: u8,
     /// Per bin: the weight towards the upper filter of its segment, Q14 (`0 ..= 16384`).
     rise: [u16; N],
     /// Per segment `s ≤ bands`: the end of its interior bins (segment `s` is bins
@@ -163,7 +164,7 @@ impl<const N: usize> MfscFixed<N> {
             },
             window: Aligned([0; N]),
             twiddles: Aligned([0; N]),
-            segment: [NO_SEGMENT; N],
+            nyq_segment: NO_SEGMENT,
             rise: [0; N],
             runs: [0; MAX_BANDS + 1],
             inside: (0, 0),
@@ -196,9 +197,13 @@ impl<const N: usize> MfscFixed<N> {
         self.twiddles = Aligned([0; N]);
         reference::twiddles_fixed(&mut self.twiddles.0);
         let mut rise = [0.0f32; N];
-        self.segment = [NO_SEGMENT; N];
+        // Each bin's segment, needed only here: tabulated into the FFT buffer's bytes (reset
+        // below), not kept.
+        let segment: &mut [u8] = bytemuck::cast_slice_mut(&mut self.fft[..]);
+        let segment = segment.get_mut(..N).unwrap_or(&mut []);
+        segment.fill(NO_SEGMENT);
         filterbank::tabulate(
-            &mut self.segment,
+            segment,
             &mut rise,
             N,
             config.sample_rate,
@@ -210,7 +215,8 @@ impl<const N: usize> MfscFixed<N> {
             *r = libm::round(f64::from(f) * f64::from(1u32 << WEIGHT_BITS)) as u16;
         }
         let half = N / 2;
-        let seg = self.segment.get(..half).unwrap_or(&[]);
+        self.nyq_segment = segment.get(half).copied().unwrap_or(NO_SEGMENT);
+        let seg = segment.get(..half).unwrap_or(&[]);
         let lo = seg.iter().position(|&s| s != NO_SEGMENT).unwrap_or(half);
         let hi = seg
             .iter()
@@ -460,7 +466,7 @@ impl<const N: usize> MfscFixed<N> {
         let half = N / 2;
         let in_lo = usize::from(self.inside.0);
         let nyquist = self.fft.get(1).copied().unwrap_or(0);
-        let nyq_segment = self.segment.get(half).copied().unwrap_or(NO_SEGMENT);
+        let nyq_segment = self.nyq_segment;
         if nyq_segment != NO_SEGMENT {
             top |= ones_abs(nyquist);
         }
